@@ -7,6 +7,50 @@
 use crate::Error;
 use std::ops::{Index, IndexMut};
 
+/// Calls `$body` with `$S` a `const usize` equal to the species count `$s` for the common small
+/// mixtures (1 ≤ s ≤ 5) and 0 otherwise: kernels written once over `0..sized::<S>(s)` then run with
+/// compile-time trip counts (unrolled, bounds checks folded) where it matters, and generically
+/// for any other s.
+#[macro_export]
+#[doc(hidden)]
+macro_rules! with_size {
+    ($s:expr, $S:ident => $body:expr) => {
+        match $s {
+            1 => {
+                const $S: usize = 1;
+                $body
+            }
+            2 => {
+                const $S: usize = 2;
+                $body
+            }
+            3 => {
+                const $S: usize = 3;
+                $body
+            }
+            4 => {
+                const $S: usize = 4;
+                $body
+            }
+            5 => {
+                const $S: usize = 5;
+                $body
+            }
+            _ => {
+                const $S: usize = 0;
+                $body
+            }
+        }
+    };
+}
+
+/// The loop bound of a size-specialised kernel: `S` when it is a compile-time size, else the
+/// run-time `s` (see [`with_size!`]).
+#[inline(always)]
+pub const fn sized<const S: usize>(s: usize) -> usize {
+    if S == 0 { s } else { S }
+}
+
 /// Row-major dense matrix.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mat {
@@ -133,8 +177,15 @@ impl Lu {
 
     /// Factorises the matrix held; a zero or non-finite pivot is `Error::Singular`.
     pub fn factor(&mut self, system: &'static str) -> Result<(), Error> {
-        let n = self.a.rows;
-        let a = &mut self.a.data;
+        crate::with_size!(self.a.rows, N => self.factor_sized::<N>(system))
+    }
+
+    /// [`Lu::factor`] for n = N known at compile time (N = 0: any n), so that the small systems
+    /// run fully unrolled.
+    fn factor_sized<const N: usize>(&mut self, system: &'static str) -> Result<(), Error> {
+        let n = sized::<N>(self.a.rows);
+        let a = &mut self.a.data[..n * n];
+        let piv = &mut self.piv[..n];
         for k in 0..n {
             let mut p = k;
             let mut best = a[k * n + k].abs();
@@ -148,7 +199,7 @@ impl Lu {
             if best == 0.0 || !best.is_finite() {
                 return Err(Error::Singular { system });
             }
-            self.piv[k] = p;
+            piv[k] = p;
             if p != k {
                 for j in 0..n {
                     a.swap(k * n + j, p * n + j);
@@ -160,10 +211,8 @@ impl Lu {
             for row_i in bottom.chunks_exact_mut(n) {
                 let l = row_i[k] * inv;
                 row_i[k] = l;
-                if l != 0.0 {
-                    for (x, y) in row_i[k + 1..].iter_mut().zip(&row_k[k + 1..]) {
-                        *x -= l * y;
-                    }
+                for (x, y) in row_i[k + 1..].iter_mut().zip(&row_k[k + 1..]) {
+                    *x -= l * y;
                 }
             }
         }
@@ -173,50 +222,48 @@ impl Lu {
     /// Solves A X = B in place for every column of `b` (after [`Lu::factor`]), by row operations on
     /// contiguous rows of B; a non-finite result is `Error::Singular`.
     pub fn solve(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
-        let n = self.a.rows;
+        crate::with_size!(self.a.rows, N => self.solve_sized::<N>(b, system))
+    }
+
+    /// [`Lu::solve`] for n = N known at compile time (N = 0: any n).
+    fn solve_sized<const N: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
+        let n = sized::<N>(self.a.rows);
         let m = b.cols;
-        if n == 1 {
-            let inv = 1.0 / self.a.data[0];
-            b.data.iter_mut().for_each(|x| *x *= inv);
-            return if b.is_finite() { Ok(()) } else { Err(Error::Singular { system }) };
-        }
-        for k in 0..n {
-            let p = self.piv[k];
+        let lu = &self.a.data[..n * n];
+        let piv = &self.piv[..n];
+        let bd = &mut b.data[..n * m];
+        for (k, &p) in piv.iter().enumerate() {
             if p != k {
                 for j in 0..m {
-                    b.data.swap(k * m + j, p * m + j);
+                    bd.swap(k * m + j, p * m + j);
                 }
             }
         }
         for i in 1..n {
-            let (done, rest) = b.data.split_at_mut(i * m);
+            let (done, rest) = bd.split_at_mut(i * m);
             let row_i = &mut rest[..m];
             for k in 0..i {
-                let l = self.a.data[i * n + k];
-                if l != 0.0 {
-                    for (x, y) in row_i.iter_mut().zip(&done[k * m..(k + 1) * m]) {
-                        *x -= l * y;
-                    }
+                let l = lu[i * n + k];
+                for (x, y) in row_i.iter_mut().zip(&done[k * m..(k + 1) * m]) {
+                    *x -= l * y;
                 }
             }
         }
         for i in (0..n).rev() {
-            let (head, tail) = b.data.split_at_mut((i + 1) * m);
+            let (head, tail) = bd.split_at_mut((i + 1) * m);
             let row_i = &mut head[i * m..];
             for k in i + 1..n {
-                let u = self.a.data[i * n + k];
-                if u != 0.0 {
-                    for (x, y) in row_i.iter_mut().zip(&tail[(k - i - 1) * m..(k - i) * m]) {
-                        *x -= u * y;
-                    }
+                let u = lu[i * n + k];
+                for (x, y) in row_i.iter_mut().zip(&tail[(k - i - 1) * m..(k - i) * m]) {
+                    *x -= u * y;
                 }
             }
-            let inv = 1.0 / self.a.data[i * n + i];
+            let inv = 1.0 / lu[i * n + i];
             for x in row_i.iter_mut() {
                 *x *= inv;
             }
         }
-        if b.is_finite() { Ok(()) } else { Err(Error::Singular { system }) }
+        if bd.iter().all(|x| x.is_finite()) { Ok(()) } else { Err(Error::Singular { system }) }
     }
 
     /// Factorises the held matrix with `row` replaced by the mass-flux constraint Σ_i X_i = 0
