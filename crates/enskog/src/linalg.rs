@@ -104,6 +104,11 @@ impl Mat {
         &self.data
     }
 
+    /// All entries, row-major, mutable.
+    pub fn as_mut_slice(&mut self) -> &mut [f64] {
+        &mut self.data
+    }
+
     /// Σ of all entries.
     pub fn sum(&self) -> f64 {
         self.data.iter().sum()
