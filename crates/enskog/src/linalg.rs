@@ -227,13 +227,17 @@ impl Lu {
     /// Solves A X = B in place for every column of `b` (after [`Lu::factor`]), by row operations on
     /// contiguous rows of B; a non-finite result is `Error::Singular`.
     pub fn solve(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
-        crate::with_size!(self.a.rows, N => self.solve_sized::<N>(b, system))
+        crate::with_size!(self.a.rows, N => match b.cols {
+            1 => self.solve_sized::<N, 1>(b, system),
+            m if m == N => self.solve_sized::<N, N>(b, system),
+            _ => self.solve_sized::<N, 0>(b, system),
+        })
     }
 
-    /// [`Lu::solve`] for n = N known at compile time (N = 0: any n).
-    fn solve_sized<const N: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
+    /// [`Lu::solve`] for n = N and m = M right-hand sides known at compile time (0: any).
+    fn solve_sized<const N: usize, const M: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
         let n = sized::<N>(self.a.rows);
-        let m = b.cols;
+        let m = sized::<M>(b.cols);
         let lu = &self.a.data[..n * n];
         let piv = &self.piv[..n];
         let bd = &mut b.data[..n * m];
