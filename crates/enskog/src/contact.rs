@@ -1,11 +1,14 @@
 //! Pair correlation functions at contact χ_ij and their exact density derivatives.
 //!
 //! A model implements [`ContactValue`] once, generically over dual numbers; the derivatives
-//! ∂χ_ij/∂n_k then follow exactly by forward-mode automatic differentiation (`num-dual`), so a new
-//! model needs no hand-written derivative.
+//! ∂χ_ij/∂n_k then follow exactly by forward-mode automatic differentiation (`num-dual`,
+//! [`ContactValues::update_dual`]), so a new model needs no hand-written derivative. The two built-in
+//! models depend on the densities only through two moments, and [`ContactValues::update`] uses their
+//! closed-form chain rule instead (checked against the dual numbers in the tests).
 
 use crate::dimension::Dimension;
 use crate::error::InputError;
+use crate::linalg::sized;
 use num_dual::{Dual64, DualNum, HyperDual64};
 use serde::{Deserialize, Serialize};
 
@@ -63,7 +66,7 @@ impl ContactValue for Bmcsl {
         let c = std::f64::consts::PI / 6.0;
         let [x0, x1, x2, x3] = moments.map(|m| m * c);
         let y = 1.0 - x3;
-        let (g, g1, g2) = num_dual::second_derivative(bmcsl_g, x3);
+        let (g, g1, g2) = bmcsl_g_derivatives(x3);
         let mut h = [[0.0; 4]; 4];
         let mut set = |a: usize, b: usize, v: f64| {
             h[a][b] = c * v;
@@ -93,6 +96,58 @@ fn bmcsl_g<D: DualNum<Primitive = f64> + Copy>(x: D) -> D {
     } else {
         let one_m = -x + 1.0;
         one_m.ln() / (x * x) + (x * one_m * one_m).recip()
+    }
+}
+
+/// Terms of the series of G″ kept at most (48³·0.25⁴⁶ < 1e-22).
+const G_TERMS: usize = 48;
+
+/// The series coefficients of (G, G′, G″) at x^k: c_k, (k+1)c_{k+1}, (k+2)(k+1)c_{k+2}, with
+/// c_k = k + 2 − 1/(k+2) (see [`bmcsl_g`]).
+static G_SERIES: [[f64; 3]; G_TERMS] = {
+    const fn c(k: usize) -> f64 {
+        let k2 = k as f64 + 2.0;
+        k2 - 1.0 / k2
+    }
+    let mut t = [[0.0; 3]; G_TERMS];
+    let mut k = 0;
+    while k < G_TERMS {
+        let kf = k as f64;
+        t[k] = [c(k), (kf + 1.0) * c(k + 1), (kf + 2.0) * (kf + 1.0) * c(k + 2)];
+        k += 1;
+    }
+    t
+};
+
+/// (G, G′, G″) of [`bmcsl_g`] in plain f64, for the closed-form Hessian: for x < 1/4 the series
+/// [`G_SERIES`] summed forward until the terms of G″ (the slowest) fall below 1e-17·G″;
+/// otherwise the derivatives of the closed form, with y = 1 − x, L = ln y:
+/// G′ = −1/(yx²) − 2L/x³ + (2x − y)/(x²y³),
+/// G″ = 4/(yx³) − 1/(y²x²) + 6L/x⁴ + 2/(x³y²) − 4/(x²y³) + 6/(xy⁴).
+fn bmcsl_g_derivatives(x: f64) -> (f64, f64, f64) {
+    if x < 0.25 {
+        let (mut g, mut g1, mut g2, mut xk) = (0.0, 0.0, 0.0, 1.0);
+        for &[c0, c1, c2] in &G_SERIES {
+            let t2 = c2 * xk;
+            g += c0 * xk;
+            g1 += c1 * xk;
+            g2 += t2;
+            if t2 < 1e-17 * g2 {
+                break;
+            }
+            xk *= x;
+        }
+        (g, g1, g2)
+    } else {
+        let y = 1.0 - x;
+        let l = y.ln();
+        let (x2, y2) = (x * x, y * y);
+        let (x3, y3) = (x2 * x, y2 * y);
+        let g = l / x2 + 1.0 / (x * y2);
+        let g1 = -1.0 / (y * x2) - 2.0 * l / x3 + (2.0 * x - y) / (x2 * y3);
+        let g2 = 4.0 / (y * x3) - 1.0 / (y2 * x2) + 6.0 * l / (x2 * x2) + 2.0 / (x3 * y2) - 4.0 / (x2 * y3)
+            + 6.0 / (x * y2 * y2);
+        (g, g1, g2)
     }
 }
 
@@ -158,6 +213,51 @@ fn pairwise<D: Copy>(sigma: &[f64], chi: &mut [D], f: impl Fn(f64) -> D) {
     for i in 0..s {
         for j in 0..s {
             chi[i * s + j] = f(2.0 * sigma[i] * sigma[j] / (sigma[i] + sigma[j]));
+        }
+    }
+}
+
+/// The two moments X_a = c Σ_k n_k p_a(σ_k) of a built-in model, filling w_a(σ_k) = c p_a(σ_k).
+#[inline(always)]
+fn moments<const S: usize>(
+    sigma: &[f64],
+    n: &[f64],
+    w: [&mut [f64]; 2],
+    c: f64,
+    p: impl Fn(f64) -> [f64; 2],
+) -> [f64; 2] {
+    let s = sized::<S>(n.len());
+    let (sigma, n) = (&sigma[..s], &n[..s]);
+    let [wa, wb] = w;
+    let (wa, wb) = (&mut wa[..s], &mut wb[..s]);
+    let (mut xa, mut xb) = (0.0, 0.0);
+    for k in 0..s {
+        let [a, b] = p(sigma[k]);
+        wa[k] = c * a;
+        wb[k] = c * b;
+        xa += n[k] * a;
+        xb += n[k] * b;
+    }
+    [xa * c, xb * c]
+}
+
+/// [`pairwise`] for three tables at once: `out[·][i·s+j] = f(σ_iσ_j/σ_ij)[·]`, row by row over
+/// contiguous slices (every entry independent, so the rows vectorise).
+#[inline(always)]
+fn pairwise_sized<const S: usize>(sigma: &[f64], out: [&mut [f64]; 3], f: impl Fn(f64) -> [f64; 3]) {
+    let s = sized::<S>(sigma.len());
+    let sigma = &sigma[..s];
+    let [o0, o1, o2] = out;
+    let (o0, o1, o2) = (&mut o0[..s * s], &mut o1[..s * s], &mut o2[..s * s]);
+    for (i, &s_i) in sigma.iter().enumerate() {
+        let range = i * s..(i + 1) * s;
+        let (r0, r1, r2) = (&mut o0[range.clone()], &mut o1[range.clone()], &mut o2[range]);
+        for j in 0..s {
+            let s_j = sigma[j];
+            let v = f(2.0 * s_i * s_j / (s_i + s_j));
+            r0[j] = v[0];
+            r1[j] = v[1];
+            r2[j] = v[2];
         }
     }
 }
@@ -228,20 +328,30 @@ impl ContactModel {
     /// ∂βμ_i^ex/∂n_ℓ = Σ_ab σ_i^a H_ab σ_ℓ^b from the model's closed-form moment Hessian, row-major
     /// into `out` (s²); allocation-free.
     pub fn chemical_potential_jacobian_into(self, sigma: &[f64], n: &[f64], out: &mut [f64]) {
+        crate::with_size!(n.len(), S => self.chemical_potential_jacobian_sized::<S>(sigma, n, out))
+    }
+
+    /// [`ContactModel::chemical_potential_jacobian_into`] for s = S known at compile time (S = 0: any
+    /// s): with w_ib = Σ_a σ_i^a H_ab, ∂βμ_i^ex/∂n_ℓ = Σ_b w_ib σ_ℓ^b (Horner in σ_ℓ).
+    pub(crate) fn chemical_potential_jacobian_sized<const S: usize>(self, sigma: &[f64], n: &[f64], out: &mut [f64]) {
+        let s = sized::<S>(n.len());
+        let (sigma, n, out) = (&sigma[..s], &n[..s], &mut out[..s * s]);
+        let powers = |x: f64| [1.0, x, x * x, x * x * x];
         let mut moments = [0.0; 4];
-        for (k, m) in moments.iter_mut().enumerate() {
-            *m = n.iter().zip(sigma).map(|(&n_l, &s_l)| n_l * s_l.powi(k as i32)).sum();
+        for (&n_l, &s_l) in n.iter().zip(sigma) {
+            for (m, p) in moments.iter_mut().zip(powers(s_l)) {
+                *m += n_l * p;
+            }
         }
         let h = match self {
             Self::Bmcsl => Bmcsl.moment_hessian(moments),
             Self::JenkinsMancini => JenkinsMancini.moment_hessian(moments),
         };
-        let s = n.len();
-        for i in 0..s {
-            let pi = [1.0, sigma[i], sigma[i] * sigma[i], sigma[i] * sigma[i] * sigma[i]];
-            for l in 0..s {
-                let pl = [1.0, sigma[l], sigma[l] * sigma[l], sigma[l] * sigma[l] * sigma[l]];
-                out[i * s + l] = (0..4).map(|a| pi[a] * (0..4).map(|b| h[a][b] * pl[b]).sum::<f64>()).sum();
+        for (i, &s_i) in sigma.iter().enumerate() {
+            let p_i = powers(s_i);
+            let w: [f64; 4] = std::array::from_fn(|b| p_i.iter().zip(&h).map(|(p, h_a)| p * h_a[b]).sum());
+            for (o, &s_l) in out[i * s..(i + 1) * s].iter_mut().zip(sigma) {
+                *o = ((w[3] * s_l + w[2]) * s_l + w[1]) * s_l + w[0];
             }
         }
     }
@@ -255,24 +365,124 @@ impl ContactModel {
 }
 
 /// χ_ij and ∂χ_ij/∂n_k at one state, with the scratch space to recompute them without allocating.
+///
+/// For the built-in models ([`ContactValues::update`]) χ_ij depends on the densities only through
+/// two moments X_a = Σ_k n_k w_a(σ_k), so ∂χ_ij/∂n_k = Σ_a (∂χ_ij/∂X_a) w_a(σ_k) is a rank-2 form,
+/// kept alongside the full table ([`ContactValues::moment_factors`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactValues {
     s: usize,
     chi: Vec<f64>,
+    /// ∂χ_ij/∂n_k at `[(k*s + i)*s + j]`.
     dchi: Vec<f64>,
+    /// ∂χ_ij/∂X_a, `[a]` row-major s × s.
+    dchi_dx: [Vec<f64>; 2],
+    /// w_a(σ_k) = ∂X_a/∂n_k, `[a]` over k.
+    weight: [Vec<f64>; 2],
+    /// Whether `dchi_dx`/`weight` describe the current `dchi` (not after [`ContactValues::update_dual`]).
+    factored: bool,
     n_dual: Vec<Dual64>,
     out: Vec<Dual64>,
+}
+
+/// The rank-2 form ∂χ_ij/∂n_k = Σ_{a=0,1} `dchi_dx[a][i*s + j]` · `weight[a][k]` of the built-in
+/// contact values (see [`ContactValues::moment_factors`]).
+#[derive(Debug, Clone, Copy)]
+pub struct MomentFactors<'a> {
+    /// ∂χ_ij/∂X_a, row-major s × s, for the two moments X_a.
+    pub dchi_dx: [&'a [f64]; 2],
+    /// ∂X_a/∂n_k over k.
+    pub weight: [&'a [f64]; 2],
 }
 
 impl ContactValues {
     /// Buffers for s species.
     pub fn new(s: usize) -> Self {
         let zero = Dual64::from_re(0.0);
-        Self { s, chi: vec![0.0; s * s], dchi: vec![0.0; s * s * s], n_dual: vec![zero; s], out: vec![zero; s * s] }
+        Self {
+            s,
+            chi: vec![0.0; s * s],
+            dchi: vec![0.0; s * s * s],
+            dchi_dx: [vec![0.0; s * s], vec![0.0; s * s]],
+            weight: [vec![0.0; s], vec![0.0; s]],
+            factored: false,
+            n_dual: vec![zero; s],
+            out: vec![zero; s * s],
+        }
     }
 
-    /// Evaluates χ_ij and the exact ∂χ_ij/∂n_k (forward-mode dual numbers, one pass per k).
+    /// Evaluates χ_ij and the exact ∂χ_ij/∂n_k of a built-in model by the closed-form chain rule
+    /// through its two moments (formulas in the source of `update_moments`).
     pub fn update(&mut self, model: ContactModel, sigma: &[f64], n: &[f64]) {
+        crate::with_size!(self.s, S => self.update_sized::<S>(model, sigma, n))
+    }
+
+    /// [`ContactValues::update`] for s = S known at compile time (S = 0: any s).
+    pub(crate) fn update_sized<const S: usize>(&mut self, model: ContactModel, sigma: &[f64], n: &[f64]) {
+        let s = sized::<S>(self.s);
+        self.update_moments::<S>(model, &sigma[..s], &n[..s]);
+        self.expand_factors::<S>();
+    }
+
+    /// χ_ij, ∂χ_ij/∂X_a and w_a(σ_k) of the built-in models, with D_ij = σ_iσ_j/σ_ij (symmetric in ij):
+    ///
+    /// BMCSL (spec §2.1), X = (φ, ξ₂), w = (π/6)(σ_k³, σ_k²), y = 1/(1−φ), z = ξ₂D_ij:
+    /// χ_ij = y + (3/2)zy² + (1/2)z²y³, ∂χ_ij/∂φ = y²(1 + 3zy + (3/2)(zy)²),
+    /// ∂χ_ij/∂ξ₂ = D_ij y²(3/2 + zy).
+    ///
+    /// Jenkins–Mancini (spec §2.2), X = (M₁, M₂), w = (σ_k, σ_k²), φ = kM₂, k = π/4, y = 1/(1−φ):
+    /// χ_ij = y + (9/16)φy²(M₁/M₂)D_ij, ∂χ_ij/∂M₁ = (9/16)ky²D_ij,
+    /// ∂χ_ij/∂M₂ = ky² + (9/8)k²M₁y³D_ij.
+    fn update_moments<const S: usize>(&mut self, model: ContactModel, sigma: &[f64], n: &[f64]) {
+        let s = sized::<S>(self.s);
+        let [wa, wb] = &mut self.weight;
+        let [fa, fb] = &mut self.dchi_dx;
+        let out = [&mut self.chi[..s * s], &mut fa[..s * s], &mut fb[..s * s]];
+        match model {
+            ContactModel::Bmcsl => {
+                const C: f64 = std::f64::consts::PI / 6.0;
+                let [phi, xi2] = moments::<S>(sigma, n, [&mut wa[..s], &mut wb[..s]], C, |x| [x * x * x, x * x]);
+                let y = 1.0 / (1.0 - phi);
+                let y2 = y * y;
+                pairwise_sized::<S>(sigma, out, |d_ij| {
+                    let z = xi2 * d_ij;
+                    let zy = z * y;
+                    [
+                        y + z * y * y * 1.5 + z * z * y * y * y * 0.5,
+                        y2 * (1.0 + 3.0 * zy + 1.5 * zy * zy),
+                        d_ij * y2 * (1.5 + zy),
+                    ]
+                });
+            }
+            ContactModel::JenkinsMancini => {
+                const K: f64 = std::f64::consts::PI / 4.0;
+                let [m1, m2] = moments::<S>(sigma, n, [&mut wa[..s], &mut wb[..s]], 1.0, |x| [x, x * x]);
+                let phi = m2 * K;
+                let y = 1.0 / (1.0 - phi);
+                let a = phi * y * y * (m1 / m2) * (9.0 / 16.0);
+                let (ca, cb, cc) = (9.0 / 16.0 * K * y * y, K * y * y, 9.0 / 8.0 * K * K * m1 * y * y * y);
+                pairwise_sized::<S>(sigma, out, |d_ij| [y + a * d_ij, ca * d_ij, cb + cc * d_ij]);
+            }
+        }
+        self.factored = true;
+    }
+
+    /// ∂χ_ij/∂n_k = Σ_a ∂χ_ij/∂X_a · w_a(σ_k) into the full table, one s × s block per k.
+    fn expand_factors<const S: usize>(&mut self) {
+        let s = sized::<S>(self.s);
+        let (fa, fb) = (&self.dchi_dx[0][..s * s], &self.dchi_dx[1][..s * s]);
+        let (wa, wb) = (&self.weight[0][..s], &self.weight[1][..s]);
+        for ((block, &a), &b) in self.dchi[..s * s * s].chunks_exact_mut(s * s).zip(wa).zip(wb) {
+            for ((d, x), y) in block.iter_mut().zip(fa).zip(fb) {
+                *d = x * a + y * b;
+            }
+        }
+    }
+
+    /// Evaluates χ_ij and the exact ∂χ_ij/∂n_k of any [`ContactValue`] model by forward-mode dual
+    /// numbers, one pass per k (the route for models without a closed-form derivative; afterwards
+    /// [`ContactValues::moment_factors`] is `None`).
+    pub fn update_dual<M: ContactValue>(&mut self, model: &M, sigma: &[f64], n: &[f64]) {
         let s = self.s;
         for (d, &v) in self.n_dual.iter_mut().zip(n) {
             *d = Dual64::from_re(v);
@@ -286,12 +496,19 @@ impl ContactValues {
                 self.dchi[k * s * s + ij] = c.eps;
             }
         }
+        self.factored = false;
     }
 
     /// χ_ij.
     #[inline]
     pub fn chi(&self, i: usize, j: usize) -> f64 {
         self.chi[i * self.s + j]
+    }
+
+    /// All χ_ij, row-major.
+    #[inline]
+    pub fn chi_values(&self) -> &[f64] {
+        &self.chi
     }
 
     /// ∂χ_ij/∂n_k at constant n_{l≠k}.
@@ -305,6 +522,22 @@ impl ContactValues {
     pub fn dchi_row(&self, k: usize, i: usize) -> &[f64] {
         let start = (k * self.s + i) * self.s;
         &self.dchi[start..start + self.s]
+    }
+
+    /// The whole table ∂χ_ij/∂n_k, at `[(k*s + i)*s + j]`.
+    #[inline]
+    pub fn dchi_values(&self) -> &[f64] {
+        &self.dchi
+    }
+
+    /// The rank-2 form of ∂χ_ij/∂n_k after [`ContactValues::update`] (`None` after
+    /// [`ContactValues::update_dual`]): sums Σ_k c_k ∂χ_ij/∂n_k then cost O(s²) instead of O(s³).
+    #[inline]
+    pub fn moment_factors(&self) -> Option<MomentFactors<'_>> {
+        self.factored.then(|| MomentFactors {
+            dchi_dx: [&self.dchi_dx[0], &self.dchi_dx[1]],
+            weight: [&self.weight[0], &self.weight[1]],
+        })
     }
 
     /// χ as a matrix of rows.
@@ -397,6 +630,69 @@ mod tests {
                         + 0.5 * dij * dij * (2.0 * xi2 * x_k / y.powi(3) + 3.0 * xi2 * xi2 * p_k / y.powi(4));
                     assert!((cv.dchi(i, j, k) / exact - 1.0).abs() < 1e-14);
                 }
+            }
+        }
+    }
+
+    /// The closed-form chain rule of [`ContactValues::update`] (χ_ij and ∂χ_ij/∂n_k through the two
+    /// moments) equals forward-mode dual differentiation of [`ContactValue::chi`], for both models,
+    /// s = 1…7 (every size-specialised kernel and the generic one), dilute and dense states; the
+    /// rank-2 factors reproduce the table.
+    #[test]
+    fn closed_form_derivatives_match_dual_numbers() {
+        let sigma_all = [1.0, 1.7, 2.3, 0.8, 1.2, 3.1, 0.6];
+        let base_all = [0.05, 0.03, 0.01, 0.08, 0.02, 0.004, 0.1];
+        for s in 1..=7 {
+            let sigma = &sigma_all[..s];
+            for model in [ContactModel::Bmcsl, ContactModel::JenkinsMancini] {
+                let (c, p) = match model {
+                    ContactModel::Bmcsl => (std::f64::consts::PI / 6.0, 3),
+                    ContactModel::JenkinsMancini => (std::f64::consts::PI / 4.0, 2),
+                };
+                let phi0: f64 = c * base_all[..s].iter().zip(sigma).map(|(n, x)| n * x.powi(p)).sum::<f64>();
+                for phi in [1e-6, 0.05, 0.3, 0.6] {
+                    let n: Vec<f64> = base_all[..s].iter().map(|x| x * phi / phi0).collect();
+                    let fast = model.evaluate(sigma, &n);
+                    let mut dual = ContactValues::new(s);
+                    match model {
+                        ContactModel::Bmcsl => dual.update_dual(&Bmcsl, sigma, &n),
+                        ContactModel::JenkinsMancini => dual.update_dual(&JenkinsMancini, sigma, &n),
+                    }
+                    assert!(dual.moment_factors().is_none());
+                    for (a, b) in fast.chi_values().iter().zip(dual.chi_values()) {
+                        assert!((a - b).abs() <= 1e-15 * b.abs(), "{model:?} s={s} φ={phi}: χ {a} vs {b}");
+                    }
+                    let big = dual.dchi_values().iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                    for (a, b) in fast.dchi_values().iter().zip(dual.dchi_values()) {
+                        assert!((a - b).abs() <= 1e-13 * big, "{model:?} s={s} φ={phi}: ∂χ {a} vs {b}");
+                    }
+                    let f = fast.moment_factors().expect("built-in models are factored");
+                    for k in 0..s {
+                        for ij in 0..s * s {
+                            let v = f.dchi_dx[0][ij] * f.weight[0][k] + f.dchi_dx[1][ij] * f.weight[1][k];
+                            assert_eq!(v, fast.dchi(ij / s, ij % s, k));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The plain-f64 (G, G′, G″) of the BMCSL free energy equal dual-number differentiation of
+    /// `bmcsl_g`, on both sides of the series/closed-form switch.
+    #[test]
+    fn bmcsl_g_derivatives_match_dual_numbers() {
+        // The series to 80 terms (converged for x < 1/4 in all three; bmcsl_g itself truncates
+        // G″ at ~1e-11 relative for small x, where the Hessian suppresses it by ξ₂³).
+        fn long_series<D: DualNum<Primitive = f64> + Copy>(x: D) -> D {
+            (0..80).rev().fold(D::zero(), |acc, k| acc * x + (k as f64 + 2.0 - 1.0 / (k as f64 + 2.0)))
+        }
+        for x in [1e-8, 1e-3, 0.05, 0.2, 0.2499999, 0.25, 0.3, 0.5, 0.7] {
+            let reference = if x < 0.25 { long_series } else { bmcsl_g };
+            let (g, g1, g2) = num_dual::second_derivative(reference, x);
+            let (h, h1, h2) = bmcsl_g_derivatives(x);
+            for (a, b) in [(h, g), (h1, g1), (h2, g2)] {
+                assert!((a - b).abs() <= 1e-13 * b.abs(), "x={x}: {a} vs {b}");
             }
         }
     }

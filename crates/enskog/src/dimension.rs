@@ -110,9 +110,12 @@ impl Dimension {
     }
 
     /// Volume of the unit-diameter d-ball, π^(d/2)/(2^d Γ(d/2+1)) [π/6]: φ = this × Σ n_i σ_i^d (spec §1).
+    /// (π/4 for d = 2, π/6 for d = 3; the Γ-form is checked in the tests.)
     pub fn ball_volume_factor(self) -> f64 {
-        let d = self.get() as u32;
-        PI.powf(self.f() / 2.0) / (2f64.powi(d as i32) * gamma_half(d + 2))
+        match self {
+            Self::Two => PI / 4.0,
+            Self::Three => PI / 6.0,
+        }
     }
 
     /// V_d = π^(d/2)/Γ(d/2+1) [4π/3], the volume of the unit-radius d-ball (spec §1).
@@ -175,6 +178,14 @@ mod tests {
         assert!(close(d.b_k(2), PI / 2.0)); // π^(1/2) Γ(3/2)/Γ(2)
         assert!(close(d.ball_volume_factor(), PI / 4.0));
         assert!(close(d.v_d(), PI));
+        // the closed values of ball_volume_factor are π^(d/2)/(2^d Γ(d/2+1)), both dimensions
+        for dim in [Dimension::Two, Dimension::Three] {
+            let k = dim.get() as u32;
+            assert!(close(
+                dim.ball_volume_factor(),
+                PI.powf(dim.f() / 2.0) / (2f64.powi(k as i32) * gamma_half(k + 2))
+            ));
+        }
         // identity √π B = d 𝓑₂ (spec §1), both dimensions
         for dim in [Dimension::Two, Dimension::Three] {
             assert!(close(PI.sqrt() * dim.b(), dim.f() * dim.b_k(2)));

@@ -172,7 +172,11 @@ impl Lu {
 
     /// Loads m + shift·I into the factorisation buffer (the Sonine operators ν ± cζ⁽⁰⁾, γ − cζ⁽⁰⁾).
     pub fn load_shifted(&mut self, m: &Mat, shift: f64) {
-        self.a.set_with(|i, j| m[(i, j)] + if i == j { shift } else { 0.0 });
+        let n = self.a.rows;
+        self.a.data.copy_from_slice(&m.data);
+        for i in 0..n {
+            self.a.data[i * n + i] += shift;
+        }
     }
 
     /// The matrix to factorise (fill it, then call [`Lu::factor`]).

@@ -3,6 +3,7 @@
 
 use crate::contact::{ContactModel, ContactValues};
 use crate::dimension::{Angular, Dimension};
+use crate::linalg::sized;
 use crate::mixture::{Mixture, State};
 
 /// Species-pair quantities that do not depend on the partial temperatures.
@@ -84,34 +85,47 @@ impl Pairs {
 
     /// Refreshes the per-state fields: n_i, T and χ_ij with its derivatives.
     pub fn update(&mut self, n: &[f64], temperature: f64) {
-        self.n.copy_from_slice(n);
+        crate::with_size!(self.s, S => self.update_sized::<S>(n, temperature))
+    }
+
+    /// [`Pairs::update`] for s = S known at compile time (S = 0: any s).
+    fn update_sized<const S: usize>(&mut self, n: &[f64], temperature: f64) {
+        let s = sized::<S>(self.s);
+        self.n[..s].copy_from_slice(&n[..s]);
         self.temperature = temperature;
-        self.contact.update(self.model, &self.diameter, n);
-        for i in 0..self.s {
-            for j in 0..self.s {
-                self.chi[i * self.s + j] = self.contact.chi(i, j);
-            }
-        }
+        self.contact.update_sized::<S>(self.model, &self.diameter, &self.n);
+        self.chi[..s * s].copy_from_slice(&self.contact.chi_values()[..s * s]);
     }
 
     /// Recomputes the pair quantities from the current m_i and σ_i (and α_ij, if given row-major),
     /// for batches with per-state species properties.
     pub fn set_mechanics(&mut self, alpha: Option<&[f64]>) {
-        let s = self.s;
-        let di = self.d.get() as i32;
-        for i in 0..s {
-            for j in 0..s {
-                let ij = i * s + j;
-                self.sigma[ij] = 0.5 * (self.diameter[i] + self.diameter[j]);
-                self.sigma_dm1[ij] = self.sigma[ij].powi(di - 1);
-                self.sigma_d[ij] = self.sigma[ij].powi(di);
-                self.mu[ij] = self.m[i] / (self.m[i] + self.m[j]);
-            }
-        }
         if let Some(a) = alpha {
             self.alpha.copy_from_slice(a);
         }
-        self.update_eps();
+        crate::with_size!(self.s, S => self.set_mechanics_sized::<S>())
+    }
+
+    /// σ_ij, σ_ij^(d−1), σ_ij^d, μ_ij and ε_ij = μ_ji(1 + α_ij) from m_i, σ_i and α_ij, for s = S
+    /// known at compile time (S = 0: any s), row by row over contiguous slices.
+    fn set_mechanics_sized<const S: usize>(&mut self) {
+        let s = sized::<S>(self.s);
+        let (m, diameter) = (&self.m[..s], &self.diameter[..s]);
+        let three = self.d == Dimension::Three;
+        for i in 0..s {
+            let range = i * s..(i + 1) * s;
+            let sigma = &mut self.sigma[range.clone()];
+            let (sigma_dm1, sigma_d) = (&mut self.sigma_dm1[range.clone()], &mut self.sigma_d[range.clone()]);
+            let (mu, alpha, eps) = (&mut self.mu[range.clone()], &self.alpha[range.clone()], &mut self.eps[range]);
+            let (m_i, d_i) = (m[i], diameter[i]);
+            for j in 0..s {
+                let x = 0.5 * (d_i + diameter[j]);
+                sigma[j] = x;
+                (sigma_dm1[j], sigma_d[j]) = if three { (x * x, x * x * x) } else { (x, x * x) };
+                mu[j] = m_i / (m_i + m[j]);
+                eps[j] = m[j] / (m[j] + m_i) * (1.0 + alpha[j]);
+            }
+        }
     }
 
     /// Sets α_ij (and ε_ij) from a row-major matrix.
@@ -157,13 +171,25 @@ impl Pairs {
 
     /// The species of largest n_i (the reference of the HCS equations and of I_ijℓ).
     pub fn most_abundant(&self) -> usize {
-        (0..self.s).fold(0, |best, i| if self.n[i] > self.n[best] { i } else { best })
+        first_max(self.n.iter().copied())
     }
 
     /// The species of largest mass density (whose equation the mass-flux constraint replaces).
     pub fn heaviest_component(&self) -> usize {
-        (0..self.s).fold(0, |best, i| if self.m[i] * self.n[i] > self.m[best] * self.n[best] { i } else { best })
+        first_max(self.m.iter().zip(&self.n).map(|(m, n)| m * n))
     }
+}
+
+/// The index of the first strictly largest value (0 if none is larger than the first).
+#[inline]
+fn first_max(mut values: impl Iterator<Item = f64>) -> usize {
+    let mut best = (0, values.next().unwrap_or(0.0));
+    for (i, v) in values.enumerate() {
+        if v > best.1 {
+            best = (i + 1, v);
+        }
+    }
+    best.0
 }
 
 /// Pair quantities that depend on the partial temperatures T_i (spec §1).
@@ -187,15 +213,25 @@ impl Thermal {
 
     /// Recomputes the pair variables at partial temperatures `t_i`.
     pub fn update(&mut self, pairs: &Pairs, t_i: &[f64]) {
-        let s = pairs.s;
+        crate::with_size!(pairs.s, S => self.update_sized::<S>(pairs, t_i))
+    }
+
+    /// [`Thermal::update`] for s = S known at compile time (S = 0: any s), row by row.
+    fn update_sized<const S: usize>(&mut self, pairs: &Pairs, t_i: &[f64]) {
+        let s = sized::<S>(pairs.s);
+        let (m, t_in) = (&pairs.m[..s], &t_i[..s]);
+        let (ti, si) = (&mut self.t_i[..s], &mut self.s_i[..s]);
         for i in 0..s {
-            self.t_i[i] = t_i[i];
-            self.s_i[i] = t_i[i] / pairs.m[i];
+            ti[i] = t_in[i];
+            si[i] = t_in[i] / m[i];
         }
         for i in 0..s {
+            let range = i * s..(i + 1) * s;
+            let (t, w) = (&mut self.t[range.clone()], &mut self.w[range]);
+            let s_i = si[i];
             for j in 0..s {
-                self.t[i * s + j] = self.s_i[j] / self.s_i[i];
-                self.w[i * s + j] = (2.0 * (self.s_i[i] + self.s_i[j])).sqrt();
+                t[j] = si[j] / s_i;
+                w[j] = (2.0 * (s_i + si[j])).sqrt();
             }
         }
     }

@@ -7,7 +7,7 @@
 //! Like the spec and MFIX, the first-order partial temperatures T_i⁽¹⁾ are neglected.
 
 use crate::Error;
-use crate::linalg::{Lu, Mat};
+use crate::linalg::{Lu, Mat, sized};
 use crate::pair::{Pairs, Thermal};
 
 /// ζ_U with the working arrays of its Sonine system.
@@ -17,102 +17,104 @@ pub struct ZetaU {
     pub value: f64,
     /// e_i (s × 1).
     pub e: Mat,
+    /// v_j = Σ_i (1−α_ij²) m_ij^red χ_ij σ_ij^(d−1) n_i n_j/w_ij, the weights of e_j s_j² in ζ_U1.
+    weights: Vec<f64>,
     lu: Lu,
 }
 
 impl ZetaU {
     /// Buffers for s species.
     pub fn new(s: usize) -> Self {
-        Self { value: 0.0, e: Mat::zeros(s, 1), lu: Lu::new(s) }
+        Self { value: 0.0, e: Mat::zeros(s, 1), weights: vec![0.0; s], lu: Lu::new(s) }
     }
 
     /// ζ_U = ζ_U0 + ζ_U1 (spec §7).
     pub fn update(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
-        psi_matrix(p, th, zeta0, self.lu.matrix());
-        source(p, th, &mut self.e);
+        crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0))
+    }
+
+    /// [`ZetaU::update`] for s = S known at compile time (S = 0: any s).
+    fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
+        let s = sized::<S>(p.s);
+        let zeta_u0 = system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.e, &mut self.weights);
         self.lu.factor("first-order cooling rate (e_i)")?;
         self.lu.solve(&mut self.e, "first-order cooling rate (e_i)")?;
-        self.value = zeta_u0(p, th) + zeta_u1(p, th, &self.e);
+        let (e, s_i) = (&self.e.as_slice()[..s], &th.s_i[..s]);
+        let sum: f64 = self.weights[..s].iter().zip(e).zip(s_i).map(|((v, e), s)| v * e * s * s).sum();
+        let n_total: f64 = p.n[..s].iter().sum();
+        let zeta_u1 = 3.0 * p.c.b / (p.c.d * n_total * p.temperature) * sum;
+        self.value = zeta_u0 + zeta_u1;
         Ok(())
     }
 }
 
-/// Ψ_ij − (3/2)ζ⁽⁰⁾δ_ij with Ψ_ij = −(2/(d(d+2)))[δ_ij Σ_k n_kχ_ikσ_ik^(d−1) Z₁_ik + n_jχ_ijσ_ij^(d−1) Z₂_ij]
+/// The e_i system and ζ_U0 in one pass over the pairs (i, j); also the weights v_j of ζ_U1.
+///
+/// Operator Ψ_ij − (3/2)ζ⁽⁰⁾δ_ij with
+/// Ψ_ij = −(2/(d(d+2)))[δ_ij Σ_k n_kχ_ikσ_ik^(d−1) Z₁_ik + n_jχ_ijσ_ij^(d−1) Z₂_ij]
 /// (spec §7; docs/theory.md §5), X = ε(1+t) for the pair (i, j):
 /// Z₁ = Bεw/(4(1+t)³) [30X³ − 24(4t+5)X² + 3(32t²+88t+53)X + 12d(1+t)²X − 8d(1+t)²(2t+3)
 ///      − 2(16t³+80t²+100t+39)],
 /// Z₂ = 3Bεt²w/(4(1+t)³) [10X³ − 8X² − 3X − 2].
-fn psi_matrix(p: &Pairs, th: &Thermal, zeta0: f64, psi: &mut Mat) {
-    let d = p.c.d;
-    let c = -2.0 / (d * (d + 2.0));
-    psi.fill(0.0);
-    for i in 0..p.s {
-        psi[(i, i)] = -1.5 * zeta0;
-        for j in 0..p.s {
-            let ij = p.ij(i, j);
-            let (e, t, w) = (p.eps[ij], th.t[ij], th.w[ij]);
-            let x = e * (1.0 + t);
-            let pre = p.c.b * e * w / (4.0 * (1.0 + t).powi(3));
-            let p1 = 30.0 * x.powi(3) - 24.0 * (4.0 * t + 5.0) * x * x
-                + 3.0 * (32.0 * t * t + 88.0 * t + 53.0) * x
-                + 12.0 * d * (1.0 + t).powi(2) * x
-                - 8.0 * d * (1.0 + t).powi(2) * (2.0 * t + 3.0)
-                - 2.0 * (16.0 * t.powi(3) + 80.0 * t * t + 100.0 * t + 39.0);
-            let p2 = 10.0 * x.powi(3) - 8.0 * x * x - 3.0 * x - 2.0;
-            let g = p.chi[ij] * p.sigma_dm1[ij] * p.n[j] * c;
-            psi[(i, i)] += g * pre * p1;
-            psi[(i, j)] += g * 3.0 * pre * t * t * p2;
-        }
-    }
-}
-
-/// b_i^Y = (2/(d²(d+2))) Σ_j n_jχ_ijσ_ij^d KYD_ij, KYD = −(3/4)√π B ε²(X−2)(5X−6) (spec §7; the
-/// collisional-transfer source, seed Eq. c.12, projected on S₂).
-fn source(p: &Pairs, th: &Thermal, b: &mut Mat) {
-    let d = p.c.d;
-    let c = 2.0 / (d * d * (d + 2.0)) * (-0.75) * p.c.sqrt_pi * p.c.b;
-    b.set_with(|i, _| {
-        (0..p.s)
-            .map(|j| {
-                let ij = p.ij(i, j);
-                let (e, x) = (p.eps[ij], p.eps[ij] * (1.0 + th.t[ij]));
-                p.n[j] * p.chi[ij] * p.sigma_d[ij] * e * e * (x - 2.0) * (5.0 * x - 6.0)
-            })
-            .sum::<f64>()
-            * c
-    });
-}
-
+///
+/// Source b_i^Y = (2/(d²(d+2))) Σ_j n_jχ_ijσ_ij^d KYD_ij, KYD = −(3/4)√π B ε²(X−2)(5X−6) (spec §7;
+/// the collisional-transfer source, seed Eq. c.12, projected on S₂).
+///
 /// ζ_U0 = −((d+2)/(d nT)) 𝓑₄ Σ_ij (1−α_ij²) μ_ji χ_ij σ_ij^d n_i n_j T_i (seed Eq. 6.6c, first line).
-fn zeta_u0(p: &Pairs, th: &Thermal) -> f64 {
+///
+/// ζ_U1 = (3B/(d nT)) Σ_ij (1−α_ij²) m_ij^red χ_ij σ_ij^(d−1) n_i n_j e_j s_j²/w_ij = (3B/(d nT)) Σ_j v_j e_j s_j²
+/// (seed Eq. 6.6c, second line, with ∫∫ f_i f_j S₂(c_j²) g³ = (3/2)G_d(d+1) n_in_j s_j²/w_ij and
+/// 𝓑₃G_d(d+1) = 2B; m_ij^red = m_i μ_ji).
+fn system<const S: usize>(p: &Pairs, th: &Thermal, zeta0: f64, psi: &mut Mat, b: &mut Mat, weights: &mut [f64]) -> f64 {
+    let s = sized::<S>(p.s);
+    let ss = s * s;
     let d = p.c.d;
-    let mut sum = 0.0;
-    for i in 0..p.s {
-        for j in 0..p.s {
-            let (ij, ji) = (p.ij(i, j), p.ij(j, i));
-            sum += (1.0 - p.alpha[ij].powi(2)) * p.mu[ji] * p.chi[ij] * p.sigma_d[ij] * p.n[i] * p.n[j] * th.t_i[i];
+    let c_psi = -2.0 / (d * (d + 2.0)) * p.c.b / 4.0;
+    let c_psi3 = 3.0 * c_psi;
+    let c_b = 2.0 / (d * d * (d + 2.0)) * (-0.75) * p.c.sqrt_pi * p.c.b;
+    // The Z₁ bracket as the cubic 30X³ + k₂X² + k₁X + k₀ in X, its coefficients expanded in t:
+    // k₂ = −24(4t+5), k₁ = 3(32t²+88t+53) + 12d(1+t)², k₀ = −8d(1+t)²(2t+3) − 2(16t³+80t²+100t+39).
+    let k1 = [159.0 + 12.0 * d, 264.0 + 24.0 * d, 96.0 + 12.0 * d];
+    let k0 = [-(78.0 + 24.0 * d), -(200.0 + 64.0 * d), -(160.0 + 56.0 * d), -(32.0 + 16.0 * d)];
+    let (m, n, t_i) = (&p.m[..s], &p.n[..s], &th.t_i[..s]);
+    let (chi, sigma_dm1, sigma_d) = (&p.chi[..ss], &p.sigma_dm1[..ss], &p.sigma_d[..ss]);
+    let (eps, mu, alpha, t, w) = (&p.eps[..ss], &p.mu[..ss], &p.alpha[..ss], &th.t[..ss], &th.w[..ss]);
+    let psi = &mut psi.as_mut_slice()[..ss];
+    let b = &mut b.as_mut_slice()[..s];
+    let weights = &mut weights[..s];
+    weights.fill(0.0);
+    let mut u0 = 0.0;
+    for i in 0..s {
+        let r = i * s..(i + 1) * s;
+        let (chi_i, sdm1_i, sd_i) = (&chi[r.clone()], &sigma_dm1[r.clone()], &sigma_d[r.clone()]);
+        let (eps_i, alpha_i, t_row, w_i) = (&eps[r.clone()], &alpha[r.clone()], &t[r.clone()], &w[r.clone()]);
+        let psi_i = &mut psi[r];
+        let (ni, mini) = (n[i], m[i] * n[i]);
+        let (mut diag, mut src, mut u0_i) = (0.0, 0.0, 0.0);
+        for (j, mu_j) in mu.chunks_exact(s).enumerate() {
+            let (e, tij, wij) = (eps_i[j], t_row[j], w_i[j]);
+            let tp = 1.0 + tij;
+            let x = e * tp;
+            let k2 = -(96.0 * tij + 120.0);
+            let k1 = (k1[2] * tij + k1[1]) * tij + k1[0];
+            let k0 = ((k0[3] * tij + k0[2]) * tij + k0[1]) * tij + k0[0];
+            let p1 = ((30.0 * x + k2) * x + k1) * x + k0;
+            let p2 = ((10.0 * x - 8.0) * x - 3.0) * x - 2.0;
+            let nj = n[j];
+            let cs = chi_i[j] * sdm1_i[j];
+            let g = cs * nj * e * wij / (tp * tp * tp);
+            diag += g * p1;
+            psi_i[j] = c_psi3 * g * tij * tij * p2;
+            let csd = chi_i[j] * sd_i[j];
+            src += nj * csd * e * e * (x - 2.0) * (5.0 * x - 6.0);
+            let inel = (1.0 - alpha_i[j] * alpha_i[j]) * mu_j[i];
+            u0_i += inel * csd * nj;
+            weights[j] += inel * cs * mini * nj / wij;
         }
+        psi_i[i] += c_psi * diag - 1.5 * zeta0;
+        b[i] = c_b * src;
+        u0 += u0_i * ni * t_i[i];
     }
-    -(d + 2.0) / (d * p.n_total() * p.temperature) * p.c.b4 * sum
-}
-
-/// ζ_U1 = (3B/(d nT)) Σ_ij (1−α_ij²) m_ij^red χ_ij σ_ij^(d−1) n_i n_j e_j s_j²/w_ij (seed Eq. 6.6c,
-/// second line, with ∫∫ f_i f_j S₂(c_j²) g³ = (3/2)G_d(d+1) n_in_j s_j²/w_ij and 𝓑₃G_d(d+1) = 2B).
-fn zeta_u1(p: &Pairs, th: &Thermal, e: &Mat) -> f64 {
-    let mut sum = 0.0;
-    for i in 0..p.s {
-        for j in 0..p.s {
-            let ij = p.ij(i, j);
-            sum += (1.0 - p.alpha[ij].powi(2))
-                * p.reduced_mass(i, j)
-                * p.chi[ij]
-                * p.sigma_dm1[ij]
-                * p.n[i]
-                * p.n[j]
-                * e[(j, 0)]
-                * th.s_i[j].powi(2)
-                / th.w[ij];
-        }
-    }
-    3.0 * p.c.b / (p.c.d * p.n_total() * p.temperature) * sum
+    let n_total: f64 = n.iter().sum();
+    -(d + 2.0) / (d * n_total * p.temperature) * p.c.b4 * u0
 }

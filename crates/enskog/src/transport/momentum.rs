@@ -2,38 +2,57 @@
 //! (spec §4–§6; seed Eqs. f.17–f.21).
 
 use crate::Error;
-use crate::linalg::{Lu, Mat};
+use crate::linalg::{Lu, Mat, sized};
 use crate::pair::{Pairs, Thermal};
 
 /// Hydrostatic pressure, seed Eqs. (f.17)–(f.18), spec §4:
 /// p = nT + 𝓑₂ Σ_ij μ_ji (1+α_ij) σ_ij^d χ_ij n_i n_j T_i.
 pub fn pressure(p: &Pairs, th: &Thermal) -> f64 {
+    crate::with_size!(p.s, S => pressure_sized::<S>(p, th))
+}
+
+/// [`pressure`] for s = S known at compile time (S = 0: any s).
+fn pressure_sized<const S: usize>(p: &Pairs, th: &Thermal) -> f64 {
+    let s = sized::<S>(p.s);
+    let ss = s * s;
+    let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
+    let (mu, alpha, sigma_d, chi) = (&p.mu[..ss], &p.alpha[..ss], &p.sigma_d[..ss], &p.chi[..ss]);
     let mut pc = 0.0;
-    for i in 0..p.s {
-        for j in 0..p.s {
-            let (ij, ji) = (p.ij(i, j), p.ij(j, i));
-            pc += p.mu[ji] * (1.0 + p.alpha[ij]) * p.sigma_d[ij] * p.chi[ij] * p.n[i] * p.n[j] * th.t_i[i];
+    for i in 0..s {
+        let r = i * s..(i + 1) * s;
+        let (alpha_i, sd_i, chi_i) = (&alpha[r.clone()], &sigma_d[r.clone()], &chi[r]);
+        let mut row = 0.0;
+        for (j, mu_j) in mu.chunks_exact(s).enumerate() {
+            row += mu_j[i] * (1.0 + alpha_i[j]) * sd_i[j] * chi_i[j] * n[j];
         }
+        pc += row * n[i] * t_i[i];
     }
-    p.n_total() * p.temperature + p.c.b2 * pc
+    n.iter().sum::<f64>() * p.temperature + p.c.b2 * pc
 }
 
 /// Bulk viscosity, seed Eq. (f.21) with Maxwellian f_i⁽⁰⁾ (⟨g⟩ = G_d w_ij), spec §5:
-/// κ = (B/d²) Σ_ij m_ij^red (1+α_ij) χ_ij σ_ij^(d+1) n_i n_j w_ij.
+/// κ = (B/d²) Σ_ij m_ij^red (1+α_ij) χ_ij σ_ij^(d+1) n_i n_j w_ij, m_ij^red = m_i μ_ji.
 pub fn bulk_viscosity(p: &Pairs, th: &Thermal) -> f64 {
+    crate::with_size!(p.s, S => bulk_viscosity_sized::<S>(p, th))
+}
+
+/// [`bulk_viscosity`] for s = S known at compile time (S = 0: any s).
+fn bulk_viscosity_sized<const S: usize>(p: &Pairs, th: &Thermal) -> f64 {
+    let s = sized::<S>(p.s);
+    let ss = s * s;
+    let (m, n) = (&p.m[..s], &p.n[..s]);
+    let (mu, alpha, chi) = (&p.mu[..ss], &p.alpha[..ss], &p.chi[..ss]);
+    let (sigma_d, sigma, w) = (&p.sigma_d[..ss], &p.sigma[..ss], &th.w[..ss]);
     let mut sum = 0.0;
-    for i in 0..p.s {
-        for j in 0..p.s {
-            let ij = p.ij(i, j);
-            sum += p.reduced_mass(i, j)
-                * (1.0 + p.alpha[ij])
-                * p.chi[ij]
-                * p.sigma_d[ij]
-                * p.sigma[ij]
-                * p.n[i]
-                * p.n[j]
-                * th.w[ij];
+    for i in 0..s {
+        let r = i * s..(i + 1) * s;
+        let (alpha_i, chi_i, sd_i) = (&alpha[r.clone()], &chi[r.clone()], &sigma_d[r.clone()]);
+        let (sigma_i, w_i) = (&sigma[r.clone()], &w[r]);
+        let mut row = 0.0;
+        for (j, mu_j) in mu.chunks_exact(s).enumerate() {
+            row += mu_j[i] * (1.0 + alpha_i[j]) * chi_i[j] * sd_i[j] * sigma_i[j] * n[j] * w_i[j];
         }
+        sum += row * m[i] * n[i];
     }
     p.c.b / (p.c.d * p.c.d) * sum
 }
@@ -49,70 +68,91 @@ pub struct ShearViscosity {
     pub kinetic: f64,
     /// Collisional-transfer part η^c (seed Eq. f.20).
     pub collisional: f64,
+    /// v_j = Σ_i μ_ij(1+α_ij)χ_ij n_i σ_ij^d, the weights of η_j^k in η^c.
+    weights: Vec<f64>,
     lu: Lu,
 }
 
 impl ShearViscosity {
     /// Buffers for s species.
     pub fn new(s: usize) -> Self {
-        Self { total: 0.0, kinetic_partial: Mat::zeros(s, 1), kinetic: 0.0, collisional: 0.0, lu: Lu::new(s) }
+        Self {
+            total: 0.0,
+            kinetic_partial: Mat::zeros(s, 1),
+            kinetic: 0.0,
+            collisional: 0.0,
+            weights: vec![0.0; s],
+            lu: Lu::new(s),
+        }
     }
 
     /// Shear viscosity, spec §6: Σ_j (τ_ij − ½ζ⁽⁰⁾δ_ij) η_j^k = r_i^η; then seed Eq. (f.20)
-    /// η = η^k + (2𝓑₂/(d+2)) Σ_ij μ_ij(1+α_ij)χ_ij n_i σ_ij^d η_j^k + (d/(d+2)) κ.
+    /// η = η^k + (2𝓑₂/(d+2)) Σ_ij μ_ij(1+α_ij)χ_ij n_i σ_ij^d η_j^k + (d/(d+2)) κ
+    ///   = η^k + (2𝓑₂/(d+2)) Σ_j v_j η_j^k + (d/(d+2)) κ.
     pub fn update(&mut self, p: &Pairs, th: &Thermal, zeta0: f64, kappa: f64) -> Result<(), Error> {
-        tau_matrix(p, th, zeta0, self.lu.matrix());
-        shear_source(p, th, &mut self.kinetic_partial);
+        crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0, kappa))
+    }
+
+    /// [`ShearViscosity::update`] for s = S known at compile time (S = 0: any s).
+    fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64, kappa: f64) -> Result<(), Error> {
+        let s = sized::<S>(p.s);
+        shear_system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.kinetic_partial, &mut self.weights);
         self.lu.factor("shear viscosity (η_i^k)")?;
         self.lu.solve(&mut self.kinetic_partial, "shear viscosity (η_i^k)")?;
         let d = p.c.d;
-        let mut coll = 0.0;
-        for i in 0..p.s {
-            for j in 0..p.s {
-                let ij = p.ij(i, j);
-                coll +=
-                    p.mu[ij] * (1.0 + p.alpha[ij]) * p.chi[ij] * p.n[i] * p.sigma_d[ij] * self.kinetic_partial[(j, 0)];
-            }
-        }
-        self.kinetic = self.kinetic_partial.sum();
+        let eta = &self.kinetic_partial.as_slice()[..s];
+        let coll: f64 = self.weights[..s].iter().zip(eta).map(|(v, e)| v * e).sum();
+        self.kinetic = eta.iter().sum();
         self.collisional = 2.0 * p.c.b2 / (d + 2.0) * coll + d / (d + 2.0) * kappa;
         self.total = self.kinetic + self.collisional;
         Ok(())
     }
 }
 
-/// The operator τ_ij − ½ζ⁽⁰⁾δ_ij of the shear-viscosity equations, spec §6.1:
+/// The shear-viscosity system of spec §6.1 in one pass over the pairs, with the weights v_j of η^c
+/// (see [`ShearViscosity::update`]).
+///
+/// Operator τ_ij − ½ζ⁽⁰⁾δ_ij:
 /// τ_ij = δ_ij (4B/(d(d+2))) Σ_k n_kχ_ikσ_ik^(d−1) ε_ik (s_i/w_ik)[2(d+2)t_ik + 2d + 6 − 3ε_ik(1+t_ik)]
 ///      − (4B/(d(d+2))) n_iχ_ijσ_ij^(d−1) (m_i/m_j)(s_i/w_ij) ε_ij [3ε_ij(1+t_ij) − 2].
-fn tau_matrix(p: &Pairs, th: &Thermal, zeta0: f64, tau: &mut Mat) {
+///
+/// Source r_i^η = n_iT_i − (√π B/(d(d+2))) Σ_j n_in_jχ_ijσ_ij^d T_i ε_ij [4 − 3ε_ij(1+t_ij)].
+fn shear_system<const S: usize>(p: &Pairs, th: &Thermal, zeta0: f64, tau: &mut Mat, r: &mut Mat, weights: &mut [f64]) {
+    let s = sized::<S>(p.s);
+    let ss = s * s;
     let d = p.c.d;
     let c = 4.0 * p.c.b / (d * (d + 2.0));
-    tau.fill(0.0);
-    for i in 0..p.s {
-        tau[(i, i)] = -0.5 * zeta0;
-        for j in 0..p.s {
-            let ij = p.ij(i, j);
-            let (eps, t, w) = (p.eps[ij], th.t[ij], th.w[ij]);
-            let g = p.chi[ij] * p.sigma_dm1[ij] * eps * th.s_i[i] / w;
-            tau[(i, i)] += c * p.n[j] * g * (2.0 * (d + 2.0) * t + 2.0 * d + 6.0 - 3.0 * eps * (1.0 + t));
-            tau[(i, j)] -= c * p.n[i] * g * p.m[i] / p.m[j] * (3.0 * eps * (1.0 + t) - 2.0);
+    let c_r = p.c.sqrt_pi * p.c.b / (d * (d + 2.0));
+    let k_diag = 2.0 * d + 6.0;
+    let k_t = 2.0 * (d + 2.0);
+    let (m, n, t_i, s_i) = (&p.m[..s], &p.n[..s], &th.t_i[..s], &th.s_i[..s]);
+    let (chi, sigma_dm1, sigma_d) = (&p.chi[..ss], &p.sigma_dm1[..ss], &p.sigma_d[..ss]);
+    let (eps, mu, alpha, t, w) = (&p.eps[..ss], &p.mu[..ss], &p.alpha[..ss], &th.t[..ss], &th.w[..ss]);
+    let tau = &mut tau.as_mut_slice()[..ss];
+    let src = &mut r.as_mut_slice()[..s];
+    let weights = &mut weights[..s];
+    weights.fill(0.0);
+    for i in 0..s {
+        let r = i * s..(i + 1) * s;
+        let (chi_i, sdm1_i, sd_i) = (&chi[r.clone()], &sigma_dm1[r.clone()], &sigma_d[r.clone()]);
+        let (eps_i, mu_i, alpha_i, t_row, w_i) =
+            (&eps[r.clone()], &mu[r.clone()], &alpha[r.clone()], &t[r.clone()], &w[r.clone()]);
+        let tau_i = &mut tau[r];
+        let (ni, mi) = (n[i], m[i]);
+        let ci = c * s_i[i];
+        let cm = -ci * ni * mi;
+        let (mut diag, mut coll) = (0.0, 0.0);
+        for j in 0..s {
+            let (e, tij) = (eps_i[j], t_row[j]);
+            let x3 = 3.0 * e * (1.0 + tij);
+            let g = chi_i[j] * sdm1_i[j] * e / w_i[j];
+            diag += n[j] * g * (k_t * tij + k_diag - x3);
+            tau_i[j] = cm * g / m[j] * (x3 - 2.0);
+            let cs = chi_i[j] * sd_i[j];
+            coll += n[j] * cs * e * (4.0 - x3);
+            weights[j] += mu_i[j] * (1.0 + alpha_i[j]) * cs * ni;
         }
+        tau_i[i] += ci * diag - 0.5 * zeta0;
+        src[i] = ni * t_i[i] * (1.0 - c_r * coll);
     }
-}
-
-/// Source of the shear-viscosity equations, spec §6.1:
-/// r_i^η = n_iT_i − (√π B/(d(d+2))) Σ_j n_in_jχ_ijσ_ij^d T_i ε_ij [4 − 3ε_ij(1+t_ij)].
-fn shear_source(p: &Pairs, th: &Thermal, r: &mut Mat) {
-    let d = p.c.d;
-    let c = p.c.sqrt_pi * p.c.b / (d * (d + 2.0));
-    r.set_with(|i, _| {
-        let coll: f64 = (0..p.s)
-            .map(|j| {
-                let ij = p.ij(i, j);
-                let eps = p.eps[ij];
-                p.n[i] * p.n[j] * p.chi[ij] * p.sigma_d[ij] * th.t_i[i] * eps * (4.0 - 3.0 * eps * (1.0 + th.t[ij]))
-            })
-            .sum();
-        p.n[i] * th.t_i[i] - c * coll
-    });
 }
