@@ -174,7 +174,7 @@ impl Quantity {
         }
     }
 
-    fn len(self, s: usize) -> usize {
+    pub(crate) fn len(self, s: usize) -> usize {
         match self {
             Self::TemperatureRatios | Self::ThermalDiffusion => s,
             Self::MutualDiffusion | Self::ForceMobility | Self::Dufour | Self::ThermalMobility => s * s,
@@ -364,11 +364,12 @@ fn one_state(
 ) -> Option<(usize, Error)> {
     let result = load_state(ws, mixture, input, k).and_then(|t| {
         // The HCS solver itself ignores a warm start that is not positive and finite.
-        ws.evaluate_loaded(t, &options.solver, warm.as_deref())
+        ws.compute_loaded(t, &options.solver, warm.as_deref())?;
+        ws.write_record(record);
+        check_record(record, mixture.len())
     });
     match result {
         Ok(()) => {
-            ws.write_record(record);
             if let Some(w) = warm {
                 w.copy_from_slice(&ws.hcs.hcs.gamma);
             }
@@ -381,6 +382,20 @@ fn one_state(
             Some((k, e))
         }
     }
+}
+
+/// The finiteness guard of the batch path, on the written record (one pass over contiguous values);
+/// names the first non-finite quantity.
+fn check_record(record: &[f64], s: usize) -> Result<(), Error> {
+    if crate::closure::all_finite(record) {
+        return Ok(());
+    }
+    let layout = Layout::new(s);
+    let bad = Quantity::ALL.into_iter().find(|&q| {
+        let (o, len) = layout.span(q);
+        !crate::closure::all_finite(&record[o..o + len])
+    });
+    Err(Error::NonFinite { quantity: bad.map_or("record", Quantity::key) })
 }
 
 /// Validates state k and loads its mechanics and densities into the workspace (no allocation unless

@@ -84,6 +84,18 @@ impl Workspace {
         options: &SolverOptions,
         warm_start: Option<&[f64]>,
     ) -> Result<(), Error> {
+        self.compute_loaded(temperature, options, warm_start)?;
+        self.check_finite()
+    }
+
+    /// [`Workspace::evaluate_loaded`] without the finiteness guard, for callers that check the
+    /// written record instead (the batch path).
+    pub(crate) fn compute_loaded(
+        &mut self,
+        temperature: f64,
+        options: &SolverOptions,
+        warm_start: Option<&[f64]>,
+    ) -> Result<(), Error> {
         self.pairs.update(&self.density, temperature);
         let (p, th) = (&self.pairs, &mut self.thermal);
         self.hcs.solve(p, th, options, warm_start)?;
@@ -96,71 +108,55 @@ impl Workspace {
         self.derivatives.update(p, th, zeta0)?;
         self.nonuniform.update(p)?;
         self.mass.update(p, th, zeta0, &self.derivatives, &self.nonuniform)?;
-        self.heat.update(p, th, zeta0, &self.mass, &self.derivatives, &self.nonuniform)?;
-        self.check_finite()
+        self.heat.update(p, th, zeta0, &self.mass, &self.derivatives, &self.nonuniform)
     }
 
-    /// Guards against a silent NaN/∞ in any output.
+    /// Guards against a silent NaN/∞ in any output: one branch-free pass over every output, and only
+    /// when it fails a second pass to name the quantity.
     fn check_finite(&self) -> Result<(), Error> {
-        let scalars = [
-            ("cooling_rate", self.hcs.hcs.zeta0),
-            ("pressure", self.pressure),
-            ("zeta_u", self.zeta_u.value),
-            ("shear_viscosity", self.shear.total),
-            ("bulk_viscosity", self.bulk_viscosity),
-            ("thermal_conductivity", self.heat.conductivity()),
-        ];
-        for (quantity, v) in scalars {
-            if !v.is_finite() {
-                return Err(Error::NonFinite { quantity });
-            }
+        match self.outputs().into_iter().find(|(_, v)| !all_finite(v)) {
+            None => Ok(()),
+            Some((quantity, _)) => Err(Error::NonFinite { quantity }),
         }
-        let m = &self.mass;
-        let h = &self.heat;
-        let matrices = [
-            ("shear_viscosity_partial", &self.shear.kinetic_partial),
-            ("thermal_diffusion", &m.thermal_diffusion),
-            ("mutual_diffusion", &m.mutual_diffusion),
-            ("force_mobility", &m.force_mobility),
-            ("dufour", &h.dufour_kinetic),
-            ("dufour", &h.dufour_collisional),
-            ("thermal_mobility", &h.mobility_kinetic),
-            ("thermal_mobility", &h.mobility_collisional),
-        ];
-        for (quantity, v) in matrices {
-            if !v.is_finite() {
-                return Err(Error::NonFinite { quantity });
-            }
-        }
-        if !self.hcs.hcs.gamma.iter().all(|g| g.is_finite()) {
-            return Err(Error::NonFinite { quantity: "temperature_ratios" });
-        }
-        Ok(())
     }
 
-    /// Writes the last result into a batch record laid out by [`crate::batch::Layout`].
+    /// Every output of the last evaluation as (name, values), for the finiteness guard.
+    fn outputs(&self) -> [(&'static str, &[f64]); 16] {
+        let (m, h, hcs) = (&self.mass, &self.heat, &self.hcs.hcs);
+        [
+            ("cooling_rate", std::slice::from_ref(&hcs.zeta0)),
+            ("pressure", std::slice::from_ref(&self.pressure)),
+            ("zeta_u", std::slice::from_ref(&self.zeta_u.value)),
+            ("shear_viscosity", std::slice::from_ref(&self.shear.total)),
+            ("bulk_viscosity", std::slice::from_ref(&self.bulk_viscosity)),
+            ("thermal_conductivity", std::slice::from_ref(&h.conductivity_collisional)),
+            ("thermal_conductivity", h.conductivity_partial.as_slice()),
+            ("shear_viscosity_partial", self.shear.kinetic_partial.as_slice()),
+            ("thermal_diffusion", m.thermal_diffusion.as_slice()),
+            ("mutual_diffusion", m.mutual_diffusion.as_slice()),
+            ("force_mobility", m.force_mobility.as_slice()),
+            ("dufour", h.dufour_kinetic.as_slice()),
+            ("dufour", h.dufour_collisional.as_slice()),
+            ("thermal_mobility", h.mobility_kinetic.as_slice()),
+            ("thermal_mobility", h.mobility_collisional.as_slice()),
+            ("temperature_ratios", hcs.gamma.as_slice()),
+        ]
+    }
+
+    /// Writes the last result into a batch record laid out by [`crate::batch::Layout`] (the order of
+    /// [`crate::batch::Quantity::ALL`]).
     pub fn write_record(&self, record: &mut [f64]) {
-        use crate::batch::{Layout, Quantity};
-        let layout = Layout::new(self.pairs.s);
-        let (m, h) = (&self.mass, &self.heat);
-        for q in Quantity::ALL {
-            let (o, len) = layout.span(q);
-            let out = &mut record[o..o + len];
-            match q {
-                Quantity::TemperatureRatios => out.copy_from_slice(&self.hcs.hcs.gamma),
-                Quantity::CoolingRate => out[0] = self.hcs.hcs.zeta0,
-                Quantity::Pressure => out[0] = self.pressure,
-                Quantity::ZetaU => out[0] = self.zeta_u.value,
-                Quantity::ShearViscosity => out[0] = self.shear.total,
-                Quantity::BulkViscosity => out[0] = self.bulk_viscosity,
-                Quantity::ThermalDiffusion => out.copy_from_slice(m.thermal_diffusion.as_slice()),
-                Quantity::MutualDiffusion => out.copy_from_slice(m.mutual_diffusion.as_slice()),
-                Quantity::ForceMobility => out.copy_from_slice(m.force_mobility.as_slice()),
-                Quantity::ThermalConductivity => out[0] = h.conductivity(),
-                Quantity::Dufour => sum_into(out, &h.dufour_kinetic, &h.dufour_collisional),
-                Quantity::ThermalMobility => sum_into(out, &h.mobility_kinetic, &h.mobility_collisional),
-            }
-        }
+        let (m, h, hcs) = (&self.mass, &self.heat, &self.hcs.hcs);
+        let scalars = [hcs.zeta0, self.pressure, self.zeta_u.value, self.shear.total, self.bulk_viscosity];
+        let mut out = Record(record);
+        out.put(&hcs.gamma);
+        out.put(&scalars);
+        out.put(m.thermal_diffusion.as_slice());
+        out.put(m.mutual_diffusion.as_slice());
+        out.put(m.force_mobility.as_slice());
+        out.put(&[h.conductivity()]);
+        out.put_sum(h.dufour_kinetic.as_slice(), h.dufour_collisional.as_slice());
+        out.put_sum(h.mobility_kinetic.as_slice(), h.mobility_collisional.as_slice());
     }
 
     /// The reference scales of the reduced forms (output.rs).
@@ -257,9 +253,29 @@ impl Workspace {
     }
 }
 
-/// out = a + b, element-wise (row-major).
-fn sum_into(out: &mut [f64], a: &crate::linalg::Mat, b: &crate::linalg::Mat) {
-    for ((o, x), y) in out.iter_mut().zip(a.as_slice()).zip(b.as_slice()) {
-        *o = x + y;
+/// Whether every value is finite (x − x is 0 for finite x and NaN otherwise; no early exit, so the
+/// loop has no branch per value).
+pub(crate) fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
+}
+
+/// A batch record being filled front to back.
+struct Record<'a>(&'a mut [f64]);
+
+impl Record<'_> {
+    /// Appends `values`.
+    fn put(&mut self, values: &[f64]) {
+        let (head, tail) = std::mem::take(&mut self.0).split_at_mut(values.len());
+        head.copy_from_slice(values);
+        self.0 = tail;
+    }
+
+    /// Appends a + b, element-wise.
+    fn put_sum(&mut self, a: &[f64], b: &[f64]) {
+        let (head, tail) = std::mem::take(&mut self.0).split_at_mut(a.len());
+        for ((o, x), y) in head.iter_mut().zip(a).zip(b) {
+            *o = x + y;
+        }
+        self.0 = tail;
     }
 }
