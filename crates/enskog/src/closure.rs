@@ -255,6 +255,7 @@ impl Workspace {
 
 /// Whether every value is finite (x − x is 0 for finite x and NaN otherwise; no early exit, so the
 /// loop has no branch per value).
+#[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
 pub(crate) fn all_finite(values: &[f64]) -> bool {
     values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
 }
