@@ -44,6 +44,66 @@ macro_rules! with_size {
     };
 }
 
+/// [`with_size!`] for the LU kernels, which are small enough to instantiate for every n ≤ 12.
+macro_rules! with_lu_size {
+    ($n:expr, $N:ident => $body:expr) => {
+        match $n {
+            1 => {
+                const $N: usize = 1;
+                $body
+            }
+            2 => {
+                const $N: usize = 2;
+                $body
+            }
+            3 => {
+                const $N: usize = 3;
+                $body
+            }
+            4 => {
+                const $N: usize = 4;
+                $body
+            }
+            5 => {
+                const $N: usize = 5;
+                $body
+            }
+            6 => {
+                const $N: usize = 6;
+                $body
+            }
+            7 => {
+                const $N: usize = 7;
+                $body
+            }
+            8 => {
+                const $N: usize = 8;
+                $body
+            }
+            9 => {
+                const $N: usize = 9;
+                $body
+            }
+            10 => {
+                const $N: usize = 10;
+                $body
+            }
+            11 => {
+                const $N: usize = 11;
+                $body
+            }
+            12 => {
+                const $N: usize = 12;
+                $body
+            }
+            _ => {
+                const $N: usize = 0;
+                $body
+            }
+        }
+    };
+}
+
 /// The loop bound of a size-specialised kernel: `S` when it is a compile-time size, else the
 /// run-time `s` (see [`with_size!`]).
 #[inline(always)]
@@ -186,7 +246,7 @@ impl Lu {
 
     /// Factorises the matrix held; a zero or non-finite pivot is `Error::Singular`.
     pub fn factor(&mut self, system: &'static str) -> Result<(), Error> {
-        crate::with_size!(self.a.rows, N => self.factor_sized::<N>(system))
+        with_lu_size!(self.a.rows, N => self.factor_sized::<N>(system))
     }
 
     /// [`Lu::factor`] for n = N known at compile time (N = 0: any n), so that the small systems
@@ -231,7 +291,7 @@ impl Lu {
     /// Solves A X = B in place for every column of `b` (after [`Lu::factor`]), by row operations on
     /// contiguous rows of B; a non-finite result is `Error::Singular`.
     pub fn solve(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
-        crate::with_size!(self.a.rows, N => match b.cols {
+        with_lu_size!(self.a.rows, N => match b.cols {
             1 => self.solve_sized::<N, 1>(b, system),
             m if m == N => self.solve_sized::<N, N>(b, system),
             _ => self.solve_sized::<N, 0>(b, system),
