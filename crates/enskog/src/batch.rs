@@ -387,13 +387,13 @@ fn one_state(
 /// The finiteness guard of the batch path, on the written record (one pass over contiguous values);
 /// names the first non-finite quantity.
 fn check_record(record: &[f64], s: usize) -> Result<(), Error> {
-    if crate::closure::all_finite(record) {
+    if crate::linalg::all_finite(record) {
         return Ok(());
     }
     let layout = Layout::new(s);
     let bad = Quantity::ALL.into_iter().find(|&q| {
         let (o, len) = layout.span(q);
-        !crate::closure::all_finite(&record[o..o + len])
+        !crate::linalg::all_finite(&record[o..o + len])
     });
     Err(Error::NonFinite { quantity: bad.map_or("record", Quantity::key) })
 }

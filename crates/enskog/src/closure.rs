@@ -114,7 +114,7 @@ impl Workspace {
     /// Guards against a silent NaN/∞ in any output: one branch-free pass over every output, and only
     /// when it fails a second pass to name the quantity.
     fn check_finite(&self) -> Result<(), Error> {
-        match self.outputs().into_iter().find(|(_, v)| !all_finite(v)) {
+        match self.outputs().into_iter().find(|(_, v)| !crate::linalg::all_finite(v)) {
             None => Ok(()),
             Some((quantity, _)) => Err(Error::NonFinite { quantity }),
         }
@@ -251,13 +251,6 @@ impl Workspace {
             warnings,
         }
     }
-}
-
-/// Whether every value is finite (x − x is 0 for finite x and NaN otherwise; no early exit, so the
-/// loop has no branch per value).
-#[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
-pub(crate) fn all_finite(values: &[f64]) -> bool {
-    values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
 }
 
 /// A batch record being filled front to back.

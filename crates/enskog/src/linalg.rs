@@ -217,6 +217,13 @@ pub fn matmul_into(a: &Mat, b: &Mat, out: &mut Mat) {
     }
 }
 
+/// Whether every value is finite (x − x is 0 for finite x and NaN otherwise; no early exit, so the
+/// loop has no branch per value).
+#[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
+pub(crate) fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
+}
+
 /// LU factorisation with partial pivoting, P A = L U, in place.
 #[derive(Debug, Clone)]
 pub struct Lu {
@@ -245,13 +252,18 @@ impl Lu {
     }
 
     /// Factorises the matrix held; a zero or non-finite pivot is `Error::Singular`.
+    #[inline]
     pub fn factor(&mut self, system: &'static str) -> Result<(), Error> {
         with_lu_size!(self.a.rows, N => self.factor_sized::<N>(system))
     }
 
     /// [`Lu::factor`] for n = N known at compile time (N = 0: any n), so that the small systems
     /// run fully unrolled.
+    #[inline(never)] // one small frame per size instead of one large frame for all
     fn factor_sized<const N: usize>(&mut self, system: &'static str) -> Result<(), Error> {
+        if N == 2 {
+            return self.factor_2x2(system);
+        }
         let n = sized::<N>(self.a.rows);
         let a = &mut self.a.data[..n * n];
         let piv = &mut self.piv[..n];
@@ -265,7 +277,8 @@ impl Lu {
                     p = i;
                 }
             }
-            if best == 0.0 || !best.is_finite() {
+            // Rejects 0, ∞ and NaN in one comparison pair.
+            if !(best > 0.0 && best < f64::INFINITY) {
                 return Err(Error::Singular { system });
             }
             piv[k] = p;
@@ -290,6 +303,7 @@ impl Lu {
 
     /// Solves A X = B in place for every column of `b` (after [`Lu::factor`]), by row operations on
     /// contiguous rows of B; a non-finite result is `Error::Singular`.
+    #[inline]
     pub fn solve(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
         with_lu_size!(self.a.rows, N => match b.cols {
             1 => self.solve_sized::<N, 1>(b, system),
@@ -299,7 +313,11 @@ impl Lu {
     }
 
     /// [`Lu::solve`] for n = N and m = M right-hand sides known at compile time (0: any).
+    #[inline(never)]
     fn solve_sized<const N: usize, const M: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
+        if N == 2 {
+            return self.solve_2x2::<M>(b, system);
+        }
         let n = sized::<N>(self.a.rows);
         let m = sized::<M>(b.cols);
         let lu = &self.a.data[..n * n];
@@ -336,7 +354,40 @@ impl Lu {
                 *x *= inv;
             }
         }
-        if bd.iter().all(|x| x.is_finite()) { Ok(()) } else { Err(Error::Singular { system }) }
+        if all_finite(bd) { Ok(()) } else { Err(Error::Singular { system }) }
+    }
+
+    /// [`Lu::factor`] for n = 2 (the binary mixtures' systems), the same elimination written out:
+    /// pivot on the larger |a_00|, |a_10|, then l = a_10/a_00, u_11 = a_11 − l a_01.
+    fn factor_2x2(&mut self, system: &'static str) -> Result<(), Error> {
+        let a: &mut [f64; 4] = (&mut self.a.data[..4]).try_into().expect("2 × 2");
+        let swap = a[2].abs() > a[0].abs();
+        if swap {
+            a.swap(0, 2);
+            a.swap(1, 3);
+        }
+        self.piv[..2].copy_from_slice(&[usize::from(swap), 1]);
+        let l = a[2] / a[0];
+        a[2] = l;
+        a[3] -= l * a[1];
+        if a[0] != 0.0 && a[3] != 0.0 && all_finite(&a[..]) { Ok(()) } else { Err(Error::Singular { system }) }
+    }
+
+    /// [`Lu::solve`] for n = 2 and M right-hand sides (0: any): swap, y_1 = b_1 − l b_0,
+    /// x_1 = y_1/u_11, x_0 = (b_0 − u_01 x_1)/u_00.
+    fn solve_2x2<const M: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
+        let m = sized::<M>(b.cols);
+        let [u00, u01, l, u11] = [self.a.data[0], self.a.data[1], self.a.data[2], self.a.data[3]];
+        let (b0, b1) = b.data[..2 * m].split_at_mut(m);
+        if self.piv[0] == 1 {
+            b0.swap_with_slice(b1);
+        }
+        let (inv00, inv11) = (1.0 / u00, 1.0 / u11);
+        for (x0, x1) in b0.iter_mut().zip(b1.iter_mut()) {
+            *x1 = (*x1 - l * *x0) * inv11;
+            *x0 = (*x0 - u01 * *x1) * inv00;
+        }
+        if all_finite(&b.data[..2 * m]) { Ok(()) } else { Err(Error::Singular { system }) }
     }
 
     /// Factorises the held matrix with `row` replaced by the mass-flux constraint Σ_i X_i = 0
