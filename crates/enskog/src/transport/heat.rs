@@ -9,13 +9,17 @@
 //! The three fluxes share one structure, which the code follows. Each has a matching mass-flux
 //! coefficient Y (ρD^T/T for λ, D^F for L, m_im_jn_jD_ij/(ρT²) for D_q) that
 //! - drives its kinetic system through ω: the right-hand side holds −((d+2)/2)(T_i²/m_i) Σ_l ω̂_il Y_lj
-//!   with ω̂_il = n_i(ω_il − ζ⁽⁰⁾δ_il)/(n_lT_l) (see `sonine_operators`);
+//!   with ω̂_il = n_i(ω_il − ζ⁽⁰⁾δ_il)/(n_lT_l) (see [`PairTerms`]);
 //! - completes the kinetic coefficient, X^k = X̄ + ((d+2)/2) s_i Y_ij, s_i = T_i/m_i, where X̄ solves
 //!   (γ − cζ⁽⁰⁾) X̄ = r with c = 2 (λ), ½ (L), 3/2 (D_q);
-//! - enters its collisional transfer K_i[X^k, Y] (see `transfer_coefficients`).
+//! - enters its collisional transfer K_i[X^k, Y] (see [`PairTerms`]).
 //!
-//! All pair factors are tabulated once per state into s × s tables, every O(s³) step is a product of
-//! such tables over contiguous rows, and the kernels are size-specialised (`with_size!`).
+//! Every pair factor is formed once per state ([`HeatFlux::pair_terms`]), and whatever is only
+//! needed summed is contracted on the spot: the whole right-hand side of the λ system and every
+//! part of λ^c but Σ_i K_i[λ^k, ·], which needs only the column sums of the transfer table. What
+//! remains O(s³) are the products of pair tables with the s × s coefficients of L and D_q (one
+//! kernel, [`add_products`], specialised for every s ≤ 12 like the LU kernels) and the gradient
+//! sum of the Dufour source ([`DufourSource`]).
 
 use crate::Error;
 use crate::hcs::HcsDerivatives;
@@ -42,27 +46,40 @@ pub struct HeatFlux {
     pub mobility_kinetic: Mat,
     /// L_ij^c (seed Eq. f.38).
     pub mobility_collisional: Mat,
-    /// λ̄_i (s × 1), kept for the Dufour source.
+    /// The right-hand side of the λ system, then λ̄_i (s × 1), kept for the Dufour source.
     lambda_bar: Mat,
-    /// The matching mass-flux coefficients Y: ρD^T/T (s × 1) and m_im_jn_jD_ij/(ρT²).
-    y_lambda: Mat,
+    /// ρD^T/T, the mass-flux coefficient matching λ (s).
+    y_lambda: Vec<f64>,
+    /// Σ_i x_ip, the column sums of the transfer table, all λ^c needs of it (s).
+    x_colsum: Vec<f64>,
+    /// The other matching mass-flux coefficient, m_im_jn_jD_ij/(ρT²), and n_j ∂T_l/∂n_j, the form
+    /// in which ∂T enters the Dufour coefficients.
     y_dufour: Mat,
-    /// n_j ∂T_l/∂n_j, the form in which ∂T enters the Dufour coefficients.
     n_dt: Mat,
-    /// Coefficients of X and Y in the transfer kernel K (see [`transfer_coefficients`]).
+    /// The pair tables of [`PairTerms`].
+    tables: PairTerms,
+    lu: Lu,
+}
+
+/// The per-pair tables of one state (s × s row-major, pair (i, l) at `i * s + l`), formed by
+/// [`HeatFlux::pair_terms`]:
+/// - `gamma`: γ_il, spec §11.1;
+/// - `omega_drive`: the ω-drive weights −((d+2)/2)(T_i²/m_i) ω̂_il, spec §11.1 (module docs);
+/// - `transfer_x`, `transfer_y`: the coefficients x_il, y_il of the collisional-transfer kernel
+///   K_i[X, Y] = Σ_l (x_il X_l + y_il Y_l) of seed Eqs. (f.36)–(f.38);
+/// - `c_temperature`: −Π_ilσ_il(𝓑₃/d)n_in_l CPT_il/T², the ∂T part of the density term of the
+///   collisional Dufour coefficient, spec §13;
+/// - `ks1`, `kst`: the Dufour kernels K_il[KS1]/(dT²) and K_il[KST]/(dT²) + δ_il ((d+2)/2) n_is_i/T²
+///   (the second with the kinetic ∂T_i/∂n_j term of r^q on its diagonal), spec §13.
+#[derive(Debug, Clone)]
+struct PairTerms {
+    gamma: Mat,
+    omega_drive: Mat,
     transfer_x: Mat,
     transfer_y: Mat,
-    /// Per-pair factors of the density part of the collisional heat flux (spec §13):
-    /// Π_ipσ_ip(𝓑₃/d)n_in_p CP1_ip and Π_ipσ_ip(𝓑₃/d)n_in_p CPT_ip.
-    c_one: Mat,
     c_temperature: Mat,
-    /// Per-pair kernels of the Dufour source: K_il KS1_il, K_il KST_il.
     ks1: Mat,
     kst: Mat,
-    /// The ω-drive weights −((d+2)/2)(T_i²/m_i) ω̂_il (see [`sonine_operators`]).
-    omega_drive: Mat,
-    gamma: Mat,
-    lu: Lu,
 }
 
 impl HeatFlux {
@@ -76,17 +93,19 @@ impl HeatFlux {
             mobility_kinetic: Mat::zeros(s, s),
             mobility_collisional: Mat::zeros(s, s),
             lambda_bar: Mat::zeros(s, 1),
-            y_lambda: Mat::zeros(s, 1),
+            y_lambda: vec![0.0; s],
+            x_colsum: vec![0.0; s],
             y_dufour: Mat::zeros(s, s),
             n_dt: Mat::zeros(s, s),
-            transfer_x: Mat::zeros(s, s),
-            transfer_y: Mat::zeros(s, s),
-            c_one: Mat::zeros(s, s),
-            c_temperature: Mat::zeros(s, s),
-            ks1: Mat::zeros(s, s),
-            kst: Mat::zeros(s, s),
-            omega_drive: Mat::zeros(s, s),
-            gamma: Mat::zeros(s, s),
+            tables: PairTerms {
+                gamma: Mat::zeros(s, s),
+                omega_drive: Mat::zeros(s, s),
+                transfer_x: Mat::zeros(s, s),
+                transfer_y: Mat::zeros(s, s),
+                c_temperature: Mat::zeros(s, s),
+                ks1: Mat::zeros(s, s),
+                kst: Mat::zeros(s, s),
+            },
             lu: Lu::new(s),
         }
     }
@@ -121,32 +140,62 @@ impl HeatFlux {
     ) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         let rho = p.rho();
-        sonine_operators(s, p, th, zeta0, self.gamma.as_mut_slice(), self.omega_drive.as_mut_slice());
-        transfer_coefficients(
-            s,
-            p,
-            th,
-            &mut self.transfer_x,
-            &mut self.transfer_y,
-            &mut self.c_one,
-            &mut self.c_temperature,
-        );
-        dufour_kernels(s, p, th, self.ks1.as_mut_slice(), self.kst.as_mut_slice());
-        self.solve_conductivity(s, p, th, zeta0, rho, mass)?;
-        self.mobility(s, p, th, zeta0, mass)?;
-        self.dufour(s, p, th, zeta0, rho, mass, der, nonuniform)
+        let lambda_c_rest = self.pair_terms::<S>(s, p, th, zeta0, rho, mass);
+        self.solve_conductivity(s, p, th, zeta0, lambda_c_rest)?;
+        self.mobility_and_dufour::<S>(s, p, th, zeta0, rho, mass, der, nonuniform)
     }
 
-    /// λ (spec §11.2–§11.3): (γ − 2ζ⁽⁰⁾) λ̄ = r^λ, λ_i^k = λ̄_i + ((d+2)/2)(ρT_i/(m_iT)) D_i^T, with
+    /// All pair factors of the state, in three passes over the pairs (i, j) (γ and ω, the Dufour
+    /// kernels, the transfer and density tables: one fused pass needs more registers than there
+    /// are and is slower at s = 2), into the tables of [`PairTerms`] and the buffers: the λ right-hand side r^λ into `lambda_bar`, −C_ij/T² of
+    /// D_q^c into `dufour_collisional`, Σ_i x_ij into `x_colsum`. Returns the part of λ^c known
+    /// before the λ solve, Σ_ij y_ij ρD_j^T/T − Σ_ij Π_ijσ_ijC^T_ij/T (see
+    /// [`HeatFlux::solve_conductivity`]).
+    ///
+    /// **γ and ω** (spec §11.1):
+    /// γ_ij = −(2B/(d(d+2)))[δ_ij Σ_k n_kχ_ikσ_ik^(d−1) s_iε_ikP⁽¹⁾_ik/(w_ik(1+t_ik))
+    ///        + 3n_iχ_ijσ_ij^(d−1)(m_i/m_j) s_iε_ij/(w_ij(1+t_ij)) (ε_ij(1+t_ij) − 1)(4ε_ij(1+t_ij) + 1)],
+    /// P⁽¹⁾ = 3dε(1+t)² − 6dt² − 14dt − 8d − 12ε²(1+t)² + 24εt² + 57εt + 33ε − 12t² − 40t − 25;
+    /// ω_ij = −(4B/(d(d+2)))[δ_ij Σ_k n_kχ_ikσ_ik^(d−1)(s_i/w_ik)ε_ik P⁽³⁾_ik + n_jχ_ijσ_ij^(d−1)(s_i/w_ij)ε_ij t_ij P⁽⁴⁾_ij],
+    /// P⁽³⁾ = dε(1+t)² − 2d(1+t) − 4ε²(1+t)² + 2εt² + 13εt + 11ε − 4t − 7, P⁽⁴⁾ = 4ε²(1+t)² − 9ε(1+t) + 3
+    /// (ω couples the heat flux to the mass flux). The polynomials are evaluated in u = 1+t and
+    /// x = ε(1+t), in which they are P⁽¹⁾ = x((3d+24)u + 9 − 12x) − u((6d+12)u + 2d + 16) + 3,
+    /// P⁽³⁾ = x((d+2)u + 9 − 4x) − (2d+4)u − 3 and P⁽⁴⁾ = x(4x − 9) + 3 (the same polynomials,
+    /// expanded and regrouped; (ε(1+t) − 1)(4ε(1+t) + 1) = (x − 1)(4x + 1)). The systems need
+    /// ω̂_ij = n_i(ω_ij − ζ⁽⁰⁾δ_ij)/(n_jT_j), formed without dividing by a zero density: writing
+    /// ω_ij = δ_ij a_i + n_j b_ij, ω̂_ij = δ_ij (a_i + n_i b_ii − ζ⁽⁰⁾)/T_i + (1 − δ_ij) n_i b_ij/T_j.
+    /// `omega_drive` holds the weights −((d+2)/2)(T_i²/m_i) ω̂_ij with which every right-hand side
+    /// carries it (module docs).
+    ///
+    /// **Collisional transfer** (seed Eqs. f.36–f.38, with c_q = 6 and μ_pi):
+    /// K_i[X, Y] = Σ_p Π_ip { k⁽⁴⁾_ip [2X_p/m_p + (d+2)T_iY_p/(m_im_p)]
+    ///                       + k⁽²⁾_i [c_q μ_pi X_p/m_p − (d+2)(2μ_ip − μ_pi)T_iY_p/(m_im_p)] },
+    /// k⁽⁴⁾_ip = 2𝓑₄(1−α_ip)(μ_ip − μ_pi)n_i, k⁽²⁾_i = 8𝓑₂n_i/(d+2), written K_i = Σ_p (x_ip X_p + y_ip Y_p)
+    /// with x_ip = Π_ip(2k⁽⁴⁾ + c_q μ_pi k⁽²⁾)/m_p and y_ip = Π_ip(k⁽⁴⁾ − (2μ_ip − μ_pi)k⁽²⁾)(d+2)T_i/(m_im_p).
+    /// X is the kinetic coefficient of the same flux and Y the matching mass-flux coefficient;
+    /// Π_ip = (1+α_ip) m_p μ_ip σ_ip^d χ_ip/8. All tables are formed with Π_ip/m_p, in which the m_p
+    /// of Π_ip cancels the 1/m_p of x, y and CPT.
+    ///
+    /// **Density part of the collisional heat flux** (spec §11.3, §13), weight Π_ipσ_ip(𝓑₃/d)n_in_p:
+    /// CT_ip = −(G_d(d+1)/μ_pi)(s_is_p/w_ip)[6εμ_pi(1+t) − 3ε(1+t) + 6μ_pi t + 2μ_pi] (seed Eq. f.28
+    /// with Maxwellians), CPT_ip = CT_ip/(s_pm_p), and
+    /// CP1_ip = −(G_d(d+1)/μ_pi) s_i w_ip [2εμ_pi(1+t) − ε(1+t) + 2μ_pi(t−1)] (seed Eq. f.29), ε = ε_ip,
+    /// t = t_ip; the brackets are evaluated as 3ε(1+t)(2μ_pi − 1) + 2μ_pi(3t + 1) and
+    /// ε(1+t)(2μ_pi − 1) + 2μ_pi(t − 1), with 2μ_pi − 1 = −(μ_ip − μ_pi) (shared with k⁽⁴⁾).
+    ///
+    /// **Dufour kernels** (spec §13), K_il = n_in_lχ_ilσ_il^d:
+    /// K_il[KS1] = (3√πB/2) K_il T_is_i ε(ε(1+t) − 2)(ε(1+t) − 1),
+    /// K_il[KST] = (3√πB/2) K_il ε² (T_i/m_l)(2ε(1+t) − 3), ε = ε_il, t = t_il.
+    ///
+    /// **λ right-hand side** (spec §11.2):
+    ///
     /// r_i^λ = ((d+2)/2) n_iT_i²/(m_iT) + (3√πB/(2dT)) Σ_j n_in_jχ_ijσ_ij^d T_is_j ε_ij²[2ε_ij(1+t_ij) − 3]
     ///       − ((d+2)/2)(ρ n_iT_i²/(m_iT)) Σ_j (ω_ij − ζ⁽⁰⁾δ_ij)/(n_jT_j) D_j^T;
-    /// λ^c = Σ_i K_i[λ^k, ρD^T/T] − Σ_ip Π_ip σ_ip C^T_ip/T.
     ///
-    /// The collision sum of r^λ is (1/(dT)) Σ_j K_ij[KST] T_j with the Dufour kernel KST (the same
-    /// summand: KST_ij T_j = (3√πB/2) n_in_jχ_ijσ_ij^d T_is_jε_ij²[2ε_ij(1+t_ij) − 3]), and with
-    /// Y = ρD^T/T the ω term and the λ^k correction are the shared forms of the module docs.
+    /// the collision sum is (1/(dT)) Σ_j K_ij[KST] T_j (the same summand) and the ω sum
+    /// Σ_j (ω-drive)_ij ρD_j^T/T.
     #[inline(always)]
-    fn solve_conductivity(
+    fn pair_terms<const S: usize>(
         &mut self,
         s: usize,
         p: &Pairs,
@@ -154,59 +203,49 @@ impl HeatFlux {
         zeta0: f64,
         rho: f64,
         mass: &MassFlux,
-    ) -> Result<(), Error> {
-        let (d, t) = (p.c.d, p.temperature);
-        let h = (d + 2.0) / 2.0;
-        let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
-        let y = &mut self.y_lambda.as_mut_slice()[..s];
-        for (y, dt) in y.iter_mut().zip(&mass.thermal_diffusion.as_slice()[..s]) {
-            *y = rho * dt / t;
+    ) -> f64 {
+        let s = sized::<S>(s);
+        let inv_t = 1.0 / p.temperature;
+        let y_lambda = &mut self.y_lambda[..s];
+        for (y, dt) in y_lambda.iter_mut().zip(&mass.thermal_diffusion.as_slice()[..s]) {
+            *y = rho * dt * inv_t;
         }
-        let y = &self.y_lambda.as_slice()[..s];
-        let (kst, omega) = (&self.kst.as_slice()[..s * s], &self.omega_drive.as_slice()[..s * s]);
-        let rhs = &mut self.lambda_bar.as_mut_slice()[..s];
-        for i in 0..s {
-            let coll = dot(&kst[i * s..][..s], t_i);
-            rhs[i] = h * n[i] * t_i[i] * t_i[i] / (m[i] * t) + coll / (d * t) + dot(&omega[i * s..][..s], y);
-        }
-        factor_shifted(&mut self.lu, &self.gamma, s, 2.0, zeta0, "thermal conductivity (λ_i)")?;
+        let tb = &mut self.tables;
+        let (rhs, y_lambda) = (&mut self.lambda_bar.as_mut_slice()[..s], &self.y_lambda[..s]);
+        sonine_operators(s, p, th, zeta0, y_lambda, tb.gamma.as_mut_slice(), tb.omega_drive.as_mut_slice(), rhs);
+        dufour_kernels(s, p, th, tb.ks1.as_mut_slice(), tb.kst.as_mut_slice(), rhs);
+        let dc = self.dufour_collisional.as_mut_slice();
+        let (tx, ty, ct) =
+            (tb.transfer_x.as_mut_slice(), tb.transfer_y.as_mut_slice(), tb.c_temperature.as_mut_slice());
+        transfer_coefficients(s, p, th, y_lambda, tx, ty, ct, dc, &mut self.x_colsum)
+    }
+
+    /// λ (spec §11.2–§11.3): (γ − 2ζ⁽⁰⁾) λ̄ = r^λ, λ_i^k = λ̄_i + ((d+2)/2)(ρT_i/(m_iT)) D_i^T (Y = ρD^T/T
+    /// in the module docs); λ^c = Σ_i K_i[λ^k, ρD^T/T] − Σ_ip Π_ip σ_ip C^T_ip/T with
+    /// C^T_ip = (𝓑₃/d)n_in_p CT_ip. The right-hand side and every term of λ^c but
+    /// Σ_ip x_ip λ^k_p = Σ_p (Σ_i x_ip) λ^k_p come from [`HeatFlux::pair_terms`] (`rest`).
+    #[inline(always)]
+    fn solve_conductivity(&mut self, s: usize, p: &Pairs, th: &Thermal, zeta0: f64, rest: f64) -> Result<(), Error> {
+        let h = (p.c.d + 2.0) / 2.0;
+        factor_shifted(&mut self.lu, &self.tables.gamma, s, 2.0, zeta0, "thermal conductivity (λ_i)")?;
         self.lu.solve(&mut self.lambda_bar, "thermal conductivity (λ_i)")?;
         let (lb, lk) = (&self.lambda_bar.as_slice()[..s], &mut self.conductivity_partial.as_mut_slice()[..s]);
+        let (s_i, y, x_colsum) = (&th.s_i[..s], &self.y_lambda[..s], &self.x_colsum[..s]);
+        let mut sum = rest;
         for i in 0..s {
             lk[i] = lb[i] + h * s_i[i] * y[i];
-        }
-        // Σ_i K_i[λ^k, Y] − Σ_ip Π_ipσ_ipC^T_ip/T, C^T_ip = (𝓑₃/d)n_in_p CT_ip = (𝓑₃/d)n_in_p CPT_ip T_p.
-        let (x, ty) = (&self.transfer_x.as_slice()[..s * s], &self.transfer_y.as_slice()[..s * s]);
-        let ct = &self.c_temperature.as_slice()[..s * s];
-        let mut sum = 0.0;
-        for i in 0..s {
-            let r = i * s..(i + 1) * s;
-            sum += dot(&x[r.clone()], lk) + dot(&ty[r.clone()], y) - dot(&ct[r], t_i) / t;
+            sum += x_colsum[i] * lk[i];
         }
         self.conductivity_collisional = sum;
         Ok(())
     }
 
-    /// L (spec §12): (γ − ½ζ⁽⁰⁾) ℓ = −((d+2)/2)(n_iT_i²/m_i) Σ_l (ω_il − ζ⁽⁰⁾δ_il)/(n_lT_l) D^F_lj,
+    /// L (spec §12) and D_q (spec §13), whose systems share their products.
+    ///
+    /// L: (γ − ½ζ⁽⁰⁾) ℓ = −((d+2)/2)(n_iT_i²/m_i) Σ_l (ω_il − ζ⁽⁰⁾δ_il)/(n_lT_l) D^F_lj,
     /// L^k = ℓ + ((d+2)/2)(T_i/m_i) D^F, L^c_ij = K_i[L^k_·j, D^F_·j] (Y = D^F in the module docs).
-    #[inline(always)]
-    fn mobility(&mut self, s: usize, p: &Pairs, th: &Thermal, zeta0: f64, mass: &MassFlux) -> Result<(), Error> {
-        let h = (p.c.d + 2.0) / 2.0;
-        let df = &mass.force_mobility.as_slice()[..s * s];
-        let rhs = &mut self.mobility_kinetic.as_mut_slice()[..s * s];
-        rhs.fill(0.0);
-        add_products(s, [(1.0, self.omega_drive.as_slice(), df)], rhs);
-        factor_shifted(&mut self.lu, &self.gamma, s, 0.5, zeta0, "thermal mobility (L_ij)")?;
-        self.lu.solve(&mut self.mobility_kinetic, "thermal mobility (L_ij)")?;
-        let lk = self.mobility_kinetic.as_mut_slice();
-        complete_kinetic(s, h, &th.s_i[..s], df, lk);
-        let lc = &mut self.mobility_collisional.as_mut_slice()[..s * s];
-        lc.fill(0.0);
-        add_products(s, [(1.0, self.transfer_x.as_slice(), lk), (1.0, self.transfer_y.as_slice(), df)], lc);
-        Ok(())
-    }
-
-    /// D_q (spec §13): (γ − (3/2)ζ⁽⁰⁾) d̄ = r^q, D_q^k = d̄ + ((d+2)/2)(T_im_jn_j/(ρT²)) D_ij, with
+    ///
+    /// D_q: (γ − (3/2)ζ⁽⁰⁾) d̄ = r^q, D_q^k = d̄ + ((d+2)/2)(T_im_jn_j/(ρT²)) D_ij, with
     ///
     /// r^q_ij = ((d+2)/2)(n_in_jT_i/(m_iT²)) ∂T_i/∂n_j
     ///        + (1/(dT²)) Σ_l {K_il[KS1][δ_jl + ½(n_j∂ln χ_il/∂n_j + I_ilj)] + n_j ∂T_l/∂n_j K_il[KST]}
@@ -215,9 +254,11 @@ impl HeatFlux {
     ///
     /// and D_q^c = K_i[D_q^k, m_qm_jn_jD_qj/(ρT²)] − Σ_p Π_ipσ_ipC_ipj/T², where
     /// C_ipj = (𝓑₃/d) n_in_p [δ_jp CP1_ip + n_j ∂T_p/∂n_j CPT_ip] (Y = m_im_jn_jD_ij/(ρT²) in the
-    /// module docs). Both ∂T sums are products with the table n_j ∂T_l/∂n_j.
+    /// module docs). The first term of r^q sits on the diagonal of the `kst` table, so that both ∂T
+    /// sums of r^q, like that of D_q^c, are products with the table n_j ∂T_l/∂n_j; the bracket
+    /// (n_j∂ln χ_il/∂n_j + I_ilj) is n_j G_ilj (see [`Nonuniform`]).
     #[inline(always)]
-    fn dufour(
+    fn mobility_and_dufour<const S: usize>(
         &mut self,
         s: usize,
         p: &Pairs,
@@ -228,57 +269,116 @@ impl HeatFlux {
         der: &HcsDerivatives,
         nonuniform: &Nonuniform,
     ) -> Result<(), Error> {
-        let (d, t) = (p.c.d, p.temperature);
-        let h = (d + 2.0) / 2.0;
+        let (h, t) = ((p.c.d + 2.0) / 2.0, p.temperature);
         let (n, m, s_i) = (&p.n[..s], &p.m[..s], &th.s_i[..s]);
-        let dt = &der.dt.as_slice()[..s * s];
-        let dzeta0 = &der.dzeta0[..s];
-        let dij = &mass.mutual_diffusion.as_slice()[..s * s];
-        let (y, n_dt) = (&mut self.y_dufour.as_mut_slice()[..s * s], &mut self.n_dt.as_mut_slice()[..s * s]);
-        let rho_t2 = rho * t * t;
-        for l in 0..s {
-            let r = l * s..(l + 1) * s;
-            let (y_l, d_l, n_dt_l, dt_l) = (&mut y[r.clone()], &dij[r.clone()], &mut n_dt[r.clone()], &dt[r]);
-            let ml = m[l] / rho_t2;
-            for j in 0..s {
-                y_l[j] = ml * m[j] * n[j] * d_l[j];
-                n_dt_l[j] = n[j] * dt_l[j];
+        let tb = &self.tables;
+        let (omega, kst, ks1) =
+            (&tb.omega_drive.as_slice()[..s * s], &tb.kst.as_slice()[..s * s], &tb.ks1.as_slice()[..s * s]);
+        let (tx, ty, ct) = (
+            &tb.transfer_x.as_slice()[..s * s],
+            &tb.transfer_y.as_slice()[..s * s],
+            &tb.c_temperature.as_slice()[..s * s],
+        );
+        let df = &mass.force_mobility.as_slice()[..s * s];
+        // Y = m_lm_jn_jD_lj/(ρT²) and n_j ∂T_l/∂n_j.
+        {
+            let (dij, dt) = (&mass.mutual_diffusion.as_slice()[..s * s], &der.dt.as_slice()[..s * s]);
+            let (y, n_dt) = (&mut self.y_dufour.as_mut_slice()[..s * s], &mut self.n_dt.as_mut_slice()[..s * s]);
+            let rho_t2 = rho * t * t;
+            for l in 0..s {
+                let r = l * s..(l + 1) * s;
+                let (y_l, d_l, n_dt_l, dt_l) = (&mut y[r.clone()], &dij[r.clone()], &mut n_dt[r.clone()], &dt[r]);
+                let ml = m[l] / rho_t2;
+                for j in 0..s {
+                    y_l[j] = ml * m[j] * n[j] * d_l[j];
+                    n_dt_l[j] = n[j] * dt_l[j];
+                }
             }
         }
         let (y, n_dt) = (&self.y_dufour.as_slice()[..s * s], &self.n_dt.as_slice()[..s * s]);
-        let ks1 = &self.ks1.as_slice()[..s * s];
-        let lb = &self.lambda_bar.as_slice()[..s];
-        let rhs = &mut self.dufour_kinetic.as_mut_slice()[..s * s];
-        // Entry by entry (the gradient term runs over contiguous rows of G), then the ∂T and ω sums.
-        let inv_dt2 = 1.0 / (d * t * t);
-        for i in 0..s {
-            let r = i * s..(i + 1) * s;
-            let (ks1_i, row, n_dt_i) = (&ks1[r.clone()], &mut rhs[r.clone()], &n_dt[r]);
-            let a = h * n[i] * s_i[i] / (t * t);
-            let lb_i = lb[i] / t;
-            for j in 0..s {
-                let gradient = dot(ks1_i, &nonuniform.gradient_row(j, i)[..s]);
-                row[j] = a * n_dt_i[j] + ks1_i[j] * inv_dt2 + n[j] * (0.5 * inv_dt2 * gradient + dzeta0[j] * lb_i);
+        // r^L = (ω-drive)·D^F.
+        let rl = &mut self.mobility_kinetic.as_mut_slice()[..s * s];
+        rl.fill(0.0);
+        add_products::<S, 1>(s, [(omega, df)], rl);
+        // r^q: entry by entry (the gradient term runs over contiguous rows of G), then the ∂T and ω sums.
+        let rq = &mut self.dufour_kinetic.as_mut_slice()[..s * s];
+        let (dzeta0, lb) = (&der.dzeta0[..s], &self.lambda_bar.as_slice()[..s]);
+        let source = DufourSource { ks1, n, dzeta0, lb, inv_t: 1.0 / t, nonuniform };
+        if S > 0 {
+            source.write::<S>(rq);
+        } else {
+            match s {
+                6 => source.write::<6>(rq),
+                7 => source.write::<7>(rq),
+                8 => source.write::<8>(rq),
+                9 => source.write::<9>(rq),
+                10 => source.write::<10>(rq),
+                11 => source.write::<11>(rq),
+                12 => source.write::<12>(rq),
+                _ => source.write_any(s, rq),
             }
         }
-        add_products(s, [(inv_dt2, self.kst.as_slice(), n_dt), (1.0, self.omega_drive.as_slice(), y)], rhs);
-        factor_shifted(&mut self.lu, &self.gamma, s, 1.5, zeta0, "Dufour coefficients (D_q,ij)")?;
+        add_products::<S, 2>(s, [(kst, n_dt), (omega, y)], rq);
+        factor_shifted(&mut self.lu, &tb.gamma, s, 0.5, zeta0, "thermal mobility (L_ij)")?;
+        self.lu.solve(&mut self.mobility_kinetic, "thermal mobility (L_ij)")?;
+        factor_shifted(&mut self.lu, &tb.gamma, s, 1.5, zeta0, "Dufour coefficients (D_q,ij)")?;
         self.lu.solve(&mut self.dufour_kinetic, "Dufour coefficients (D_q,ij)")?;
-        let dk = self.dufour_kinetic.as_mut_slice();
+        let (lk, dk) =
+            (&mut self.mobility_kinetic.as_mut_slice()[..s * s], &mut self.dufour_kinetic.as_mut_slice()[..s * s]);
+        complete_kinetic(s, h, s_i, df, lk);
         complete_kinetic(s, h, s_i, y, dk);
-        // K_i[D_q^k, Y] − [c_one_ij + Σ_p c_temperature_ip n_j∂T_p/∂n_j]/T².
-        let inv_t2 = 1.0 / (t * t);
+        // L^c = K[L^k, D^F]; D_q^c = K[D_q^k, Y] + (−C_ij/T², already in place).
+        let lc = &mut self.mobility_collisional.as_mut_slice()[..s * s];
+        lc.fill(0.0);
+        add_products::<S, 2>(s, [(tx, &*lk), (ty, df)], lc);
         let dc = &mut self.dufour_collisional.as_mut_slice()[..s * s];
-        for (o, c) in dc.iter_mut().zip(&self.c_one.as_slice()[..s * s]) {
-            *o = -c * inv_t2;
-        }
-        let terms = [
-            (1.0, self.transfer_x.as_slice(), &*dk),
-            (1.0, self.transfer_y.as_slice(), y),
-            (-inv_t2, self.c_temperature.as_slice(), n_dt),
-        ];
-        add_products(s, terms, dc);
+        add_products::<S, 3>(s, [(tx, &*dk), (ty, y), (ct, n_dt)], dc);
         Ok(())
+    }
+}
+
+/// The entry-by-entry part of r^q (see [`HeatFlux::mobility_and_dufour`]), with `ks1` = K[KS1]/(dT²):
+/// r_ij = ks1_ij + n_j (½ Σ_l ks1_il G_ilj + ∂ζ⁽⁰⁾/∂n_j λ̄_i/T), the gradient sum over contiguous rows of G.
+struct DufourSource<'a> {
+    ks1: &'a [f64],
+    n: &'a [f64],
+    dzeta0: &'a [f64],
+    lb: &'a [f64],
+    inv_t: f64,
+    nonuniform: &'a Nonuniform,
+}
+
+impl DufourSource<'_> {
+    /// For s = N (N > 0), with the gradient sums unrolled.
+    #[inline(always)]
+    fn write<const N: usize>(&self, rq: &mut [f64]) {
+        let (ks1, n, dzeta0, lb) = (&self.ks1[..N * N], &self.n[..N], &self.dzeta0[..N], &self.lb[..N]);
+        for (i, row) in rq[..N * N].chunks_exact_mut(N).enumerate() {
+            let ks1_i: &[f64; N] = ks1[i * N..][..N].try_into().unwrap();
+            let lb_i = lb[i] * self.inv_t;
+            for j in 0..N {
+                let g: &[f64; N] = self.nonuniform.gradient_row(j, i).try_into().unwrap();
+                let mut gradient = 0.0;
+                for l in 0..N {
+                    gradient += ks1_i[l] * g[l];
+                }
+                row[j] = ks1_i[j] + n[j] * (0.5 * gradient + dzeta0[j] * lb_i);
+            }
+        }
+    }
+
+    /// For any s.
+    #[inline(never)]
+    fn write_any(&self, s: usize, rq: &mut [f64]) {
+        let (ks1, n, dzeta0, lb) = (&self.ks1[..s * s], &self.n[..s], &self.dzeta0[..s], &self.lb[..s]);
+        for (i, row) in rq[..s * s].chunks_exact_mut(s).enumerate() {
+            let ks1_i = &ks1[i * s..][..s];
+            let lb_i = lb[i] * self.inv_t;
+            for j in 0..s {
+                let gradient = dot(ks1_i, &self.nonuniform.gradient_row(j, i)[..s]);
+                row[j] = ks1_i[j] + n[j] * (0.5 * gradient + dzeta0[j] * lb_i);
+            }
+        }
     }
 }
 
@@ -306,79 +406,64 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     acc[0] + acc[1] + tail
 }
 
-/// out_ij += Σ_k c_k Σ_l A_k,il B_k,lj for the terms (c_k, A_k, B_k), all s × s row-major: the
-/// matrix products of this module, accumulated row by row over contiguous rows of the B_k.
+/// out_ij += Σ_k Σ_l A_k,il B_k,lj for the terms (A_k, B_k), all s × s row-major: the matrix
+/// products of this module. s = S when S > 0; for S = 0 (s > 5) the kernel is still specialised
+/// for every s ≤ 12, as the LU kernels are.
 #[inline(always)]
-fn add_products<const K: usize>(s: usize, terms: [(f64, &[f64], &[f64]); K], out: &mut [f64]) {
-    if s > 5 {
-        return add_products_paired(s, terms, out);
+fn add_products<const S: usize, const K: usize>(s: usize, terms: [(&[f64], &[f64]); K], out: &mut [f64]) {
+    if S > 0 {
+        return products_sized::<S, K>(terms, out);
     }
-    let out = &mut out[..s * s];
-    let a: [&[f64]; K] = terms.map(|t| &t.1[..s * s]);
-    let b: [&[f64]; K] = terms.map(|t| &t.2[..s * s]);
-    let scale: [f64; K] = terms.map(|t| t.0);
-    for i in 0..s {
-        let row = &mut out[i * s..][..s];
-        let a_i: [&[f64]; K] = std::array::from_fn(|k| &a[k][i * s..][..s]);
-        for l in 0..s {
-            let (c, b_l) = (coefficients(scale, a_i, l), rows(b, s, l));
-            for j in 0..s {
-                let mut o = row[j];
-                for k in 0..K {
-                    o += c[k] * b_l[k][j];
-                }
-                row[j] = o;
-            }
-        }
+    match s {
+        6 => products_sized::<6, K>(terms, out),
+        7 => products_sized::<7, K>(terms, out),
+        8 => products_sized::<8, K>(terms, out),
+        9 => products_sized::<9, K>(terms, out),
+        10 => products_sized::<10, K>(terms, out),
+        11 => products_sized::<11, K>(terms, out),
+        12 => products_sized::<12, K>(terms, out),
+        _ => products_any(s, terms, out),
     }
 }
 
-/// [`add_products`] beyond the fixed sizes (s > 5, where the loops are not unrolled): two l share
-/// each pass over the output row.
+/// [`add_products`] for s = N: each row of the output accumulates in registers over the rows of
+/// the B_k.
+#[inline(always)]
+fn products_sized<const N: usize, const K: usize>(terms: [(&[f64], &[f64]); K], out: &mut [f64]) {
+    let out = &mut out[..N * N];
+    let a: [&[f64]; K] = terms.map(|t| &t.0[..N * N]);
+    let b: [&[f64]; K] = terms.map(|t| &t.1[..N * N]);
+    for (i, row) in out.chunks_exact_mut(N).enumerate() {
+        let mut acc = [0.0; N];
+        acc.copy_from_slice(row);
+        for l in 0..N {
+            for k in 0..K {
+                let (c, b_l) = (a[k][i * N + l], &b[k][l * N..][..N]);
+                for j in 0..N {
+                    acc[j] += c * b_l[j];
+                }
+            }
+        }
+        row.copy_from_slice(&acc);
+    }
+}
+
+/// [`add_products`] for any s (beyond the specialised sizes), over contiguous rows.
 #[inline(never)]
-fn add_products_paired<const K: usize>(s: usize, terms: [(f64, &[f64], &[f64]); K], out: &mut [f64]) {
+fn products_any<const K: usize>(s: usize, terms: [(&[f64], &[f64]); K], out: &mut [f64]) {
     let out = &mut out[..s * s];
-    let a: [&[f64]; K] = terms.map(|t| &t.1[..s * s]);
-    let b: [&[f64]; K] = terms.map(|t| &t.2[..s * s]);
-    let scale: [f64; K] = terms.map(|t| t.0);
-    for i in 0..s {
-        let row = &mut out[i * s..][..s];
-        let a_i: [&[f64]; K] = std::array::from_fn(|k| &a[k][i * s..][..s]);
-        for pair in 0..s / 2 {
-            let l = 2 * pair;
-            let (c0, c1) = (coefficients(scale, a_i, l), coefficients(scale, a_i, l + 1));
-            let (b0, b1) = (rows(b, s, l), rows(b, s, l + 1));
-            for j in 0..s {
-                let mut o = row[j];
-                for k in 0..K {
-                    o += c0[k] * b0[k][j] + c1[k] * b1[k][j];
+    let a: [&[f64]; K] = terms.map(|t| &t.0[..s * s]);
+    let b: [&[f64]; K] = terms.map(|t| &t.1[..s * s]);
+    for (i, row) in out.chunks_exact_mut(s).enumerate() {
+        for l in 0..s {
+            for k in 0..K {
+                let (c, b_l) = (a[k][i * s + l], &b[k][l * s..][..s]);
+                for (o, x) in row.iter_mut().zip(b_l) {
+                    *o += c * x;
                 }
-                row[j] = o;
-            }
-        }
-        if s % 2 == 1 {
-            let (c, b_l) = (coefficients(scale, a_i, s - 1), rows(b, s, s - 1));
-            for j in 0..s {
-                let mut o = row[j];
-                for k in 0..K {
-                    o += c[k] * b_l[k][j];
-                }
-                row[j] = o;
             }
         }
     }
-}
-
-/// c_k A_k,il for the terms of [`add_products`], from the rows i of the A_k.
-#[inline(always)]
-fn coefficients<const K: usize>(scale: [f64; K], a_i: [&[f64]; K], l: usize) -> [f64; K] {
-    std::array::from_fn(|k| scale[k] * a_i[k][l])
-}
-
-/// Rows l of the B_k of [`add_products`].
-#[inline(always)]
-fn rows<const K: usize>(b: [&[f64]; K], s: usize, l: usize) -> [&[f64]; K] {
-    std::array::from_fn(|k| &b[k][l * s..][..s])
 }
 
 /// The kinetic coefficient from the solution X̄ of its heat-flux system (module docs):
@@ -395,151 +480,149 @@ fn complete_kinetic(s: usize, h: f64, s_i: &[f64], y: &[f64], x: &mut [f64]) {
     }
 }
 
-/// γ_ij and the ω-drive weights, spec §11.1, in one pass over the pairs.
-///
-/// γ_ij = −(2B/(d(d+2)))[δ_ij Σ_k n_kχ_ikσ_ik^(d−1) s_iε_ikP⁽¹⁾_ik/(w_ik(1+t_ik))
-///        + 3n_iχ_ijσ_ij^(d−1)(m_i/m_j) s_iε_ij/(w_ij(1+t_ij)) (ε_ij(1+t_ij) − 1)(4ε_ij(1+t_ij) + 1)],
-/// P⁽¹⁾ = 3dε(1+t)² − 6dt² − 14dt − 8d − 12ε²(1+t)² + 24εt² + 57εt + 33ε − 12t² − 40t − 25.
-///
-/// ω_ij = −(4B/(d(d+2)))[δ_ij Σ_k n_kχ_ikσ_ik^(d−1)(s_i/w_ik)ε_ik P⁽³⁾_ik + n_jχ_ijσ_ij^(d−1)(s_i/w_ij)ε_ij t_ij P⁽⁴⁾_ij],
-/// P⁽³⁾ = dε(1+t)² − 2d(1+t) − 4ε²(1+t)² + 2εt² + 13εt + 11ε − 4t − 7, P⁽⁴⁾ = 4ε²(1+t)² − 9ε(1+t) + 3
-/// (ω couples the heat flux to the mass flux). The polynomials are evaluated in the factored forms
-/// P⁽¹⁾ = (1+t)[ε(1+t)(3d − 12ε) − 2d(3t+4) + 3ε(8t+11)] − (6t+5)(2t+5) and
-/// P⁽³⁾ = (1+t)[ε(1+t)(d − 4ε) − 2d + ε(2t+11) − 4] − 3 (the same polynomials). The systems need ω̂_ij = n_i(ω_ij − ζ⁽⁰⁾δ_ij)/(n_jT_j),
-/// formed without dividing by a zero density: writing ω_ij = δ_ij a_i + n_j b_ij,
-/// ω̂_ij = δ_ij (a_i + n_i b_ii − ζ⁽⁰⁾)/T_i + (1 − δ_ij) n_i b_ij/T_j. `omega_drive` holds the weights
-/// −((d+2)/2)(T_i²/m_i) ω̂_ij with which every right-hand side carries it (module docs).
+/// γ, ω-drive and the λ right-hand side without its collision sum ([`HeatFlux::pair_terms`]).
 #[inline(always)]
-fn sonine_operators(s: usize, p: &Pairs, th: &Thermal, zeta0: f64, gamma: &mut [f64], omega_drive: &mut [f64]) {
+fn sonine_operators(
+    s: usize,
+    p: &Pairs,
+    th: &Thermal,
+    zeta0: f64,
+    y_lambda: &[f64],
+    gamma: &mut [f64],
+    omega: &mut [f64],
+    rhs: &mut [f64],
+) {
     let d = p.c.d;
+    let h = (d + 2.0) / 2.0;
     let c_gamma = -2.0 * p.c.b / (d * (d + 2.0));
     let c_omega = -4.0 * p.c.b / (d * (d + 2.0));
-    let h = (d + 2.0) / 2.0;
+    let inv_t = 1.0 / p.temperature;
     let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
-    let (gamma, omega_drive) = (&mut gamma[..s * s], &mut omega_drive[..s * s]);
-    let (eps, tt, chi, sigma_dm1, w) =
-        (&p.eps[..s * s], &th.t[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s], &th.w[..s * s]);
+    let (eps, tt, w, chi, sigma_dm1) =
+        (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s]);
+    let (gamma, omega, rhs, y_lambda) = (&mut gamma[..s * s], &mut omega[..s * s], &mut rhs[..s], &y_lambda[..s]);
+    // The coefficients of P⁽¹⁾, P⁽³⁾ in u = 1+t, x = εu (see [`HeatFlux::pair_terms`]).
+    let (a1, b1, c1) = (3.0 * d + 24.0, 6.0 * d + 12.0, 2.0 * d + 16.0);
+    let (a3, b3) = (d + 2.0, 2.0 * d + 4.0);
     for i in 0..s {
-        let r = i * s..(i + 1) * s;
-        let (eps, tt, chi) = (&eps[r.clone()], &tt[r.clone()], &chi[r.clone()]);
-        let (sigma_dm1, w) = (&sigma_dm1[r.clone()], &w[r]);
-        let (g_row, o_row) = (&mut gamma[i * s..][..s], &mut omega_drive[i * s..][..s]);
-        let (mut g_diag, mut a) = (0.0, -zeta0);
+        let drive = -h * t_i[i] * t_i[i] / m[i];
+        let (g_diag_f, g_off_f) = (c_gamma * s_i[i], 3.0 * n[i] * m[i] * c_gamma * s_i[i]);
+        let (w_diag_f, w_off_f) = (c_omega * s_i[i] * drive, c_omega * s_i[i] * drive * n[i]);
+        let (mut g_diag, mut a, mut r_lambda) = (0.0, 0.0, 0.0);
         for j in 0..s {
-            let (e, t) = (eps[j], tt[j]);
+            let ij = i * s + j;
+            let (e, t) = (eps[ij], tt[ij]);
             let u = 1.0 + t;
-            let eu = e * u;
-            // χ_ijσ_ij^(d−1) s_iε_ij/w_ij, common to both operators.
-            let base = chi[j] * sigma_dm1[j] * s_i[i] * e / w[j];
-            let hg = c_gamma * base / u;
-            let p1 = u * (eu * (3.0 * d - 12.0 * e) - 2.0 * d * (3.0 * t + 4.0) + 3.0 * e * (8.0 * t + 11.0))
-                - (6.0 * t + 5.0) * (2.0 * t + 5.0);
-            g_diag += n[j] * hg * p1;
-            g_row[j] = 3.0 * n[i] * hg * m[i] / m[j] * (eu - 1.0) * (4.0 * eu + 1.0);
-            let g = c_omega * base;
-            let p3 = u * (eu * (d - 4.0 * e) - 2.0 * d + e * (2.0 * t + 11.0) - 4.0) - 3.0;
-            let p4 = 4.0 * eu * eu - 9.0 * eu + 3.0;
-            a += n[j] * g * p3;
-            let b = g * t * p4;
+            let x = e * u;
+            let x4 = 4.0 * x;
+            // χ_ijσ_ij^(d−1)ε_ij/w_ij, common to both operators.
+            let q = chi[ij] * sigma_dm1[ij] * e / w[ij];
+            let qu = q / u;
+            let p1 = x * (a1 * u + 9.0 - 3.0 * x4) - u * (b1 * u + c1) + 3.0;
+            g_diag += n[j] * qu * p1;
+            gamma[ij] = g_off_f * qu / m[j] * (x - 1.0) * (x4 + 1.0);
+            let p3 = x * (a3 * u + 9.0 - x4) - b3 * u - 3.0;
+            let p4 = x * (x4 - 9.0) + 3.0;
+            a += n[j] * q * p3;
+            let b = q * t * p4;
             if i == j {
                 a += n[i] * b;
             } else {
-                o_row[j] = n[i] * b / t_i[j];
+                omega[ij] = w_off_f * b / t_i[j];
+                r_lambda += omega[ij] * y_lambda[j];
             }
         }
-        g_row[i] += g_diag;
-        o_row[i] = a / t_i[i];
-        let f = -h * t_i[i] * t_i[i] / m[i];
-        for o in o_row.iter_mut() {
-            *o *= f;
-        }
+        let ii = i * s + i;
+        gamma[ii] += g_diag_f * g_diag;
+        omega[ii] = (w_diag_f * a - zeta0 * drive) / t_i[i];
+        rhs[i] = h * n[i] * t_i[i] * t_i[i] / m[i] * inv_t + r_lambda + omega[ii] * y_lambda[i];
     }
 }
 
-/// The collisional-transfer kernel shared by seed Eqs. (f.36)–(f.38) (with c_q = 6 and μ_pi):
-/// K_i[X, Y] = Σ_p Π_ip { k⁽⁴⁾_ip [2X_p/m_p + (d+2)T_iY_p/(m_im_p)]
-///                       + k⁽²⁾_i [c_q μ_pi X_p/m_p − (d+2)(2μ_ip − μ_pi)T_iY_p/(m_im_p)] },
-/// k⁽⁴⁾_ip = 2𝓑₄(1−α_ip)(μ_ip − μ_pi)n_i, k⁽²⁾_i = 8𝓑₂n_i/(d+2), written K_i = Σ_p (x_ip X_p + y_ip Y_p)
-/// with the state's coefficient tables x_ip = Π_ip(2k⁽⁴⁾ + c_q μ_pi k⁽²⁾)/m_p and
-/// y_ip = Π_ip(k⁽⁴⁾ − (2μ_ip − μ_pi)k⁽²⁾)(d+2)T_i/(m_im_p). X is the kinetic coefficient of the same
-/// flux and Y the matching mass-flux coefficient; Π_ip = (1+α_ip) m_p μ_ip σ_ip^d χ_ip/8
-/// (seed Eqs. f.36–f.38).
-///
-/// In the same pass, the density part of the collisional heat flux (spec §11.3, §13), with the
-/// weight Π_ipσ_ip(𝓑₃/d)n_in_p: `c_one` = weight·CP1_ip and `c_temperature` = weight·CPT_ip,
-/// CPT_ip = CT_ip/(s_pm_p) (see [`ct_over_sp`], [`cp1`]). The tables are formed with Π_ip/m_p, in
-/// which the m_p of Π_ip cancels the 1/m_p of x, y and CPT.
+/// The Dufour tables `ks1` = K[KS1]/(dT²) and `kst` = K[KST]/(dT²) + δ_il ((d+2)/2) n_is_i/T² (see
+/// [`PairTerms`]), with the collision sum (1/(dT)) Σ_j K_ij[KST] T_j of r^λ added to `rhs`
+/// ([`HeatFlux::pair_terms`]).
 #[inline(always)]
-fn transfer_coefficients(s: usize, p: &Pairs, th: &Thermal, x: &mut Mat, y: &mut Mat, c_one: &mut Mat, c_t: &mut Mat) {
+fn dufour_kernels(s: usize, p: &Pairs, th: &Thermal, ks1: &mut [f64], kst: &mut [f64], rhs: &mut [f64]) {
     let d = p.c.d;
-    let k2_per_n = 8.0 * p.c.b2 / (d + 2.0);
-    let b3 = p.c.b3 / d;
-    let g = -p.c.g_d * (d + 1.0);
-    let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
-    let (mu, alpha, sigma, sigma_d) = (&p.mu[..s * s], &p.alpha[..s * s], &p.sigma[..s * s], &p.sigma_d[..s * s]);
-    let (chi, eps, tt, w) = (&p.chi[..s * s], &p.eps[..s * s], &th.t[..s * s], &th.w[..s * s]);
-    let (x, y) = (&mut x.as_mut_slice()[..s * s], &mut y.as_mut_slice()[..s * s]);
-    let (c_one, c_t) = (&mut c_one.as_mut_slice()[..s * s], &mut c_t.as_mut_slice()[..s * s]);
-    for i in 0..s {
-        let r = i * s..(i + 1) * s;
-        let (alpha, mu_i, sigma) = (&alpha[r.clone()], &mu[r.clone()], &sigma[r.clone()]);
-        let (sigma_d, chi, eps) = (&sigma_d[r.clone()], &chi[r.clone()], &eps[r.clone()]);
-        let (tt, w) = (&tt[r.clone()], &w[r.clone()]);
-        let k2 = k2_per_n * n[i];
-        let k4_per = 2.0 * p.c.b4 * n[i];
-        let y_scale = (d + 2.0) * t_i[i] / m[i];
-        for q in 0..s {
-            let (mu_iq, mu_qi) = (mu_i[q], mu[q * s + i]);
-            let k4 = k4_per * (1.0 - alpha[q]) * (mu_iq - mu_qi);
-            // Π_ip/m_p: the m_p of Π cancels against the 1/m_p of x, y and CPT.
-            let pi_m = (1.0 + alpha[q]) * mu_iq * sigma_d[q] * chi[q] / 8.0;
-            let iq = i * s + q;
-            x[iq] = pi_m * (2.0 * k4 + C_Q * mu_qi * k2);
-            y[iq] = pi_m * (k4 - (2.0 * mu_iq - mu_qi) * k2) * y_scale;
-            let weight_m = pi_m * sigma[q] * b3 * n[i] * n[q];
-            let (e, t, gs) = (eps[q], tt[q], g * s_i[i] / mu_qi);
-            c_one[iq] = weight_m * m[q] * cp1(gs, e, t, mu_qi, w[q]);
-            c_t[iq] = weight_m * ct_over_sp(gs, e, t, mu_qi, w[q]);
-        }
-    }
-}
-
-/// The per-pair kernels of the Dufour source (spec §13), K_il = n_in_lχ_ilσ_il^d:
-/// K_il[KS1] = (3√πB/2) K_il T_is_i ε(ε(1+t) − 2)(ε(1+t) − 1),
-/// K_il[KST] = (3√πB/2) K_il ε² (T_i/m_l)(2ε(1+t) − 3), ε = ε_il, t = t_il.
-#[inline(always)]
-fn dufour_kernels(s: usize, p: &Pairs, th: &Thermal, ks1: &mut [f64], kst: &mut [f64]) {
+    let h = (d + 2.0) / 2.0;
     let c_k = 1.5 * p.c.sqrt_pi * p.c.b;
+    let (inv_dt, inv_t2, inv_dt2) =
+        (1.0 / (d * p.temperature), 1.0 / (p.temperature * p.temperature), 1.0 / (d * p.temperature * p.temperature));
     let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
-    let (ks1, kst) = (&mut ks1[..s * s], &mut kst[..s * s]);
+    let (ks1, kst, rhs) = (&mut ks1[..s * s], &mut kst[..s * s], &mut rhs[..s]);
     let (chi, sigma_d, eps, tt) = (&p.chi[..s * s], &p.sigma_d[..s * s], &p.eps[..s * s], &th.t[..s * s]);
     for i in 0..s {
-        let r = i * s..(i + 1) * s;
-        let (chi, sigma_d, eps, tt) = (&chi[r.clone()], &sigma_d[r.clone()], &eps[r.clone()], &tt[r.clone()]);
-        let (ks1_i, kst_i) = (&mut ks1[r.clone()], &mut kst[r]);
-        let ci = c_k * n[i] * t_i[i];
-        for l in 0..s {
-            let e = eps[l];
-            let eu = e * (1.0 + tt[l]);
-            let k = ci * n[l] * chi[l] * sigma_d[l];
-            ks1_i[l] = k * s_i[i] * e * (eu - 2.0) * (eu - 1.0);
-            kst_i[l] = k * e * e / m[l] * (2.0 * eu - 3.0);
+        let k_f = c_k * n[i] * t_i[i];
+        let ks1_f = k_f * s_i[i] * inv_dt2;
+        let mut coll = 0.0;
+        for j in 0..s {
+            let ij = i * s + j;
+            let e = eps[ij];
+            let eu = e * (1.0 + tt[ij]);
+            let k = n[j] * chi[ij] * sigma_d[ij] * e;
+            let k_st = k * e / m[j] * (2.0 * eu - 3.0);
+            ks1[ij] = ks1_f * k * (eu - 2.0) * (eu - 1.0);
+            kst[ij] = k_f * inv_dt2 * k_st;
+            coll += k_st * t_i[j];
         }
+        kst[i * s + i] += h * n[i] * s_i[i] * inv_t2;
+        rhs[i] += k_f * inv_dt * coll;
     }
 }
 
-/// The pair integral CT_ip of the collisional heat flux (seed Eq. f.28 with Maxwellians; spec §11.3):
-/// CT_ip = −(G_d(d+1)/μ_pi)(s_is_p/w_ip)[6εμ_pi(1+t) − 3ε(1+t) + 6μ_pi t + 2μ_pi], ε = ε_ip, t = t_ip.
-/// Returns CT_ip/s_p, the form shared with CPT (spec §13) = that divided by m_p;
-/// `gs` = −G_d(d+1) s_i/μ_pi.
+/// The transfer tables, the density part of D_q^c (into `dc`) and of λ^c (returned, with the
+/// transfer term in Y), and the column sums of x ([`HeatFlux::pair_terms`]).
 #[inline(always)]
-fn ct_over_sp(gs: f64, e: f64, t: f64, mu: f64, w: f64) -> f64 {
-    gs / w * (6.0 * e * mu * (1.0 + t) - 3.0 * e * (1.0 + t) + 6.0 * mu * t + 2.0 * mu)
-}
-
-/// CP1_ip = −(G_d(d+1)/μ_pi) s_i w_ip [2εμ_pi(1+t) − ε(1+t) + 2μ_pi(t−1)] (seed Eq. f.29; spec §13);
-/// `gs` = −G_d(d+1) s_i/μ_pi.
-#[inline(always)]
-fn cp1(gs: f64, e: f64, t: f64, mu: f64, w: f64) -> f64 {
-    gs * w * (2.0 * e * mu * (1.0 + t) - e * (1.0 + t) + 2.0 * mu * (t - 1.0))
+fn transfer_coefficients(
+    s: usize,
+    p: &Pairs,
+    th: &Thermal,
+    y_lambda: &[f64],
+    tx: &mut [f64],
+    ty: &mut [f64],
+    ct: &mut [f64],
+    dc: &mut [f64],
+    x_colsum: &mut [f64],
+) -> f64 {
+    let c = &p.c;
+    let d = c.d;
+    let k2_per_n = 8.0 * c.b2 / (d + 2.0);
+    let g = -c.g_d * (d + 1.0);
+    let (temp, inv_t2) = (p.temperature, 1.0 / (p.temperature * p.temperature));
+    let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
+    let (eps, tt, w, chi) = (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s]);
+    let (mu, alpha, sigma, sigma_d) = (&p.mu[..s * s], &p.alpha[..s * s], &p.sigma[..s * s], &p.sigma_d[..s * s]);
+    let (tx, ty, ct, dc) = (&mut tx[..s * s], &mut ty[..s * s], &mut ct[..s * s], &mut dc[..s * s]);
+    let (y_lambda, x_colsum) = (&y_lambda[..s], &mut x_colsum[..s]);
+    x_colsum.fill(0.0);
+    let mut lambda_c = 0.0;
+    for i in 0..s {
+        let (k2, k4_per) = (k2_per_n * n[i], 2.0 * c.b4 * n[i]);
+        let y_scale = (d + 2.0) * t_i[i] / m[i];
+        // With −1/T², the factor of both density tables.
+        let density_f = -c.b3 / d * n[i] * g * s_i[i] * inv_t2;
+        for j in 0..s {
+            let ij = i * s + j;
+            let (mu_ij, mu_ji) = (mu[ij], mu[j * s + i]);
+            let dmu = mu_ij - mu_ji;
+            let k4 = k4_per * (1.0 - alpha[ij]) * dmu;
+            // Π_ij/m_j.
+            let pi_m = (1.0 + alpha[ij]) * mu_ij * sigma_d[ij] * chi[ij] / 8.0;
+            let x = pi_m * (2.0 * k4 + C_Q * mu_ji * k2);
+            let y = pi_m * (k4 - (mu_ij + dmu) * k2) * y_scale;
+            tx[ij] = x;
+            ty[ij] = y;
+            x_colsum[j] += x;
+            // Density part: −weight·(−G_d(d+1)s_i/μ_ji)/T², then CP1_ij m_j and CT_ij/s_j
+            // (2μ_ji − 1 = −(μ_ij − μ_ji)).
+            let (e, t, w) = (eps[ij], tt[ij], w[ij]);
+            let wg = pi_m * sigma[ij] * density_f * n[j] / mu_ji;
+            let (two_mu, em) = (2.0 * mu_ji, -e * (1.0 + t) * dmu);
+            dc[ij] = wg * m[j] * w * (em + two_mu * (t - 1.0));
+            ct[ij] = wg / w * (3.0 * em + two_mu * (3.0 * t + 1.0));
+            lambda_c += y * y_lambda[j] + ct[ij] * t_i[j] * temp;
+        }
+    }
+    lambda_c
 }
