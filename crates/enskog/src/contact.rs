@@ -217,28 +217,66 @@ fn pairwise<D: Copy>(sigma: &[f64], chi: &mut [D], f: impl Fn(f64) -> D) {
     }
 }
 
-/// The two moments X_a = c Σ_k n_k p_a(σ_k) of a built-in model, filling w_a(σ_k) = c p_a(σ_k).
+/// M_k = Σ_l n_l σ_l^k for k = 0…3, in plain f64 for s = S known at compile time (S = 0: any s).
 #[inline(always)]
-fn moments<const S: usize>(
-    sigma: &[f64],
-    n: &[f64],
-    w: [&mut [f64]; 2],
-    c: f64,
-    p: impl Fn(f64) -> [f64; 2],
-) -> [f64; 2] {
+pub(crate) fn moments_sized<const S: usize>(sigma: &[f64], n: &[f64]) -> [f64; 4] {
     let s = sized::<S>(n.len());
-    let (sigma, n) = (&sigma[..s], &n[..s]);
-    let [wa, wb] = w;
-    let (wa, wb) = (&mut wa[..s], &mut wb[..s]);
-    let (mut xa, mut xb) = (0.0, 0.0);
-    for k in 0..s {
-        let [a, b] = p(sigma[k]);
-        wa[k] = c * a;
-        wb[k] = c * b;
-        xa += n[k] * a;
-        xb += n[k] * b;
+    let mut m = [0.0; 4];
+    for (&n_l, &s_l) in n[..s].iter().zip(&sigma[..s]) {
+        let t = n_l * s_l;
+        let t2 = t * s_l;
+        m[0] += n_l;
+        m[1] += t;
+        m[2] += t2;
+        m[3] += t2 * s_l;
     }
-    [xa * c, xb * c]
+    m
+}
+
+/// The built-in contact values at fixed moments as polynomials in D_ij = σ_iσ_j/σ_ij (degree
+/// d − 1; formulas at [`ContactModel::polynomials`]): χ_ij = Σ_k `chi[k]` D_ij^k,
+/// ∂χ_ij/∂X_a = Σ_k `dchi_dx[a][k]` D_ij^k for the two moments X_a the model depends on, and
+/// ∂X_a/∂n_l = `weight[a].0` σ_l^`weight[a].1`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ContactPolynomials {
+    pub chi: [f64; 3],
+    pub dchi_dx: [[f64; 3]; 2],
+    pub weight: [(f64, usize); 2],
+}
+
+impl ContactPolynomials {
+    /// (χ, ∂χ/∂X₀, ∂χ/∂X₁) at D, by Horner.
+    #[inline(always)]
+    fn at(&self, d: f64) -> [f64; 3] {
+        let p = |c: &[f64; 3]| (c[2] * d + c[1]) * d + c[0];
+        [p(&self.chi), p(&self.dchi_dx[0]), p(&self.dchi_dx[1])]
+    }
+}
+
+/// The 4 × 4 coefficients C_ab of σ_ij^d Σ_k c_k D_ij^k = Σ_ab σ_i^a C_ab σ_j^b (a, b ≤ d, k < d): with
+/// σ_ij^d D_ij^k = 2^(k−d) (σ_i + σ_j)^(d−k) (σ_iσ_j)^k, C_ab = c_k binom(d−k, a−k)/2^(d−k) for
+/// k = a + b − d in 0…d−1 (and 0 otherwise). Symmetric. Every pair table of the I_ijℓ system is of
+/// this form (see `nonuniform.rs`).
+pub(crate) fn pair_polynomial(d: usize, c: &[f64; 3]) -> [[f64; 4]; 4] {
+    let mut out = [[0.0; 4]; 4];
+    let mut set = |a: usize, b: usize, v: f64| {
+        out[a][b] = v;
+        out[b][a] = v;
+    };
+    if d == 3 {
+        // k = 0: (σ_i + σ_j)³/8; k = 1: σ_iσ_j(σ_i + σ_j)²/4; k = 2: σ_i²σ_j²(σ_i + σ_j)/2.
+        set(0, 3, c[0] / 8.0);
+        set(1, 2, 3.0 * c[0] / 8.0);
+        set(1, 3, c[1] / 4.0);
+        set(2, 2, c[1] / 2.0);
+        set(2, 3, c[2] / 2.0);
+    } else {
+        // k = 0: (σ_i + σ_j)²/4; k = 1: σ_iσ_j(σ_i + σ_j)/2.
+        set(0, 2, c[0] / 4.0);
+        set(1, 1, c[0] / 2.0);
+        set(1, 2, c[1] / 2.0);
+    }
+    out
 }
 
 /// [`pairwise`] for three tables at once: `out[·][i·s+j] = f(σ_iσ_j/σ_ij)[·]`, row by row over
@@ -325,6 +363,16 @@ impl ContactModel {
         }
     }
 
+    /// The closed-form moment Hessian H_ab = ∂²(βf^ex)/∂M_a∂M_b of the model
+    /// ([`ContactValue::moment_hessian`]).
+    #[inline]
+    pub(crate) fn moment_hessian(self, moments: [f64; 4]) -> [[f64; 4]; 4] {
+        match self {
+            Self::Bmcsl => Bmcsl.moment_hessian(moments),
+            Self::JenkinsMancini => JenkinsMancini.moment_hessian(moments),
+        }
+    }
+
     /// ∂βμ_i^ex/∂n_ℓ = Σ_ab σ_i^a H_ab σ_ℓ^b from the model's closed-form moment Hessian, row-major
     /// into `out` (s²); allocation-free.
     pub fn chemical_potential_jacobian_into(self, sigma: &[f64], n: &[f64], out: &mut [f64]) {
@@ -343,15 +391,49 @@ impl ContactModel {
                 *m += n_l * p;
             }
         }
-        let h = match self {
-            Self::Bmcsl => Bmcsl.moment_hessian(moments),
-            Self::JenkinsMancini => JenkinsMancini.moment_hessian(moments),
-        };
+        let h = self.moment_hessian(moments);
         for (i, &s_i) in sigma.iter().enumerate() {
             let p_i = powers(s_i);
             let w: [f64; 4] = std::array::from_fn(|b| p_i.iter().zip(&h).map(|(p, h_a)| p * h_a[b]).sum());
             for (o, &s_l) in out[i * s..(i + 1) * s].iter_mut().zip(sigma) {
                 *o = ((w[3] * s_l + w[2]) * s_l + w[1]) * s_l + w[0];
+            }
+        }
+    }
+
+    /// χ_ij, ∂χ_ij/∂X_a and w_a(σ_l) = ∂X_a/∂n_l of the built-in models as polynomials in
+    /// D_ij = σ_iσ_j/σ_ij at the moments M_k = Σ_l n_l σ_l^k (symmetric in ij):
+    ///
+    /// BMCSL (spec §2.1), X = (φ, ξ₂), w = (π/6)(σ_l³, σ_l²), y = 1/(1−φ), z = ξ₂D_ij:
+    /// χ_ij = y + (3/2)zy² + (1/2)z²y³, ∂χ_ij/∂φ = y²(1 + 3zy + (3/2)(zy)²),
+    /// ∂χ_ij/∂ξ₂ = D_ij y²(3/2 + zy).
+    ///
+    /// Jenkins–Mancini (spec §2.2), X = (M₁, M₂), w = (σ_l, σ_l²), φ = kM₂, k = π/4, y = 1/(1−φ):
+    /// χ_ij = y + (9/16)φy²(M₁/M₂)D_ij, ∂χ_ij/∂M₁ = (9/16)ky²D_ij,
+    /// ∂χ_ij/∂M₂ = ky² + (9/8)k²M₁y³D_ij.
+    pub(crate) fn polynomials(self, m: [f64; 4]) -> ContactPolynomials {
+        match self {
+            Self::Bmcsl => {
+                const C: f64 = std::f64::consts::PI / 6.0;
+                let (phi, xi2) = (C * m[3], C * m[2]);
+                let y = 1.0 / (1.0 - phi);
+                let (y2, y3) = (y * y, y * y * y);
+                ContactPolynomials {
+                    chi: [y, 1.5 * xi2 * y2, 0.5 * xi2 * xi2 * y3],
+                    dchi_dx: [[y2, 3.0 * xi2 * y3, 1.5 * xi2 * xi2 * y3 * y], [0.0, 1.5 * y2, xi2 * y3]],
+                    weight: [(C, 3), (C, 2)],
+                }
+            }
+            Self::JenkinsMancini => {
+                const K: f64 = std::f64::consts::PI / 4.0;
+                let phi = K * m[2];
+                let y = 1.0 / (1.0 - phi);
+                let y2 = y * y;
+                ContactPolynomials {
+                    chi: [y, 9.0 / 16.0 * phi * y2 * (m[1] / m[2]), 0.0],
+                    dchi_dx: [[0.0, 9.0 / 16.0 * K * y2, 0.0], [K * y2, 9.0 / 8.0 * K * K * m[1] * y2 * y, 0.0]],
+                    weight: [(1.0, 1), (1.0, 2)],
+                }
             }
         }
     }
@@ -412,7 +494,7 @@ impl ContactValues {
     }
 
     /// Evaluates χ_ij and the exact ∂χ_ij/∂n_k of a built-in model by the closed-form chain rule
-    /// through its two moments (formulas in the source of `update_moments`).
+    /// through its two moments (formulas at [`ContactModel::polynomials`]).
     pub fn update(&mut self, model: ContactModel, sigma: &[f64], n: &[f64]) {
         crate::with_size!(self.s, S => self.update_sized::<S>(model, sigma, n))
     }
@@ -424,50 +506,27 @@ impl ContactValues {
         self.expand_factors::<S>();
     }
 
-    /// χ_ij, ∂χ_ij/∂X_a and w_a(σ_k) of the built-in models, with D_ij = σ_iσ_j/σ_ij (symmetric in ij):
-    ///
-    /// BMCSL (spec §2.1), X = (φ, ξ₂), w = (π/6)(σ_k³, σ_k²), y = 1/(1−φ), z = ξ₂D_ij:
-    /// χ_ij = y + (3/2)zy² + (1/2)z²y³, ∂χ_ij/∂φ = y²(1 + 3zy + (3/2)(zy)²),
-    /// ∂χ_ij/∂ξ₂ = D_ij y²(3/2 + zy).
-    ///
-    /// Jenkins–Mancini (spec §2.2), X = (M₁, M₂), w = (σ_k, σ_k²), φ = kM₂, k = π/4, y = 1/(1−φ):
-    /// χ_ij = y + (9/16)φy²(M₁/M₂)D_ij, ∂χ_ij/∂M₁ = (9/16)ky²D_ij,
-    /// ∂χ_ij/∂M₂ = ky² + (9/8)k²M₁y³D_ij.
+    /// χ_ij, ∂χ_ij/∂X_a and w_a(σ_k) of the built-in models from their polynomials in D_ij
+    /// ([`ContactModel::polynomials`]), row by row.
+    #[inline(always)]
     fn update_moments<const S: usize>(&mut self, model: ContactModel, sigma: &[f64], n: &[f64]) {
         let s = sized::<S>(self.s);
+        let poly = model.polynomials(moments_sized::<S>(sigma, n));
         let [wa, wb] = &mut self.weight;
+        let [(ca, ea), (cb, eb)] = poly.weight;
+        for ((wa, wb), &x) in wa[..s].iter_mut().zip(&mut wb[..s]).zip(&sigma[..s]) {
+            let p = [1.0, x, x * x, x * x * x];
+            *wa = ca * p[ea];
+            *wb = cb * p[eb];
+        }
         let [fa, fb] = &mut self.dchi_dx;
         let out = [&mut self.chi[..s * s], &mut fa[..s * s], &mut fb[..s * s]];
-        match model {
-            ContactModel::Bmcsl => {
-                const C: f64 = std::f64::consts::PI / 6.0;
-                let [phi, xi2] = moments::<S>(sigma, n, [&mut wa[..s], &mut wb[..s]], C, |x| [x * x * x, x * x]);
-                let y = 1.0 / (1.0 - phi);
-                let y2 = y * y;
-                pairwise_sized::<S>(sigma, out, |d_ij| {
-                    let z = xi2 * d_ij;
-                    let zy = z * y;
-                    [
-                        y + z * y * y * 1.5 + z * z * y * y * y * 0.5,
-                        y2 * (1.0 + 3.0 * zy + 1.5 * zy * zy),
-                        d_ij * y2 * (1.5 + zy),
-                    ]
-                });
-            }
-            ContactModel::JenkinsMancini => {
-                const K: f64 = std::f64::consts::PI / 4.0;
-                let [m1, m2] = moments::<S>(sigma, n, [&mut wa[..s], &mut wb[..s]], 1.0, |x| [x, x * x]);
-                let phi = m2 * K;
-                let y = 1.0 / (1.0 - phi);
-                let a = phi * y * y * (m1 / m2) * (9.0 / 16.0);
-                let (ca, cb, cc) = (9.0 / 16.0 * K * y * y, K * y * y, 9.0 / 8.0 * K * K * m1 * y * y * y);
-                pairwise_sized::<S>(sigma, out, |d_ij| [y + a * d_ij, ca * d_ij, cb + cc * d_ij]);
-            }
-        }
+        pairwise_sized::<S>(sigma, out, |d_ij| poly.at(d_ij));
         self.factored = true;
     }
 
     /// ∂χ_ij/∂n_k = Σ_a ∂χ_ij/∂X_a · w_a(σ_k) into the full table, one s × s block per k.
+    #[inline(always)]
     fn expand_factors<const S: usize>(&mut self) {
         let s = sized::<S>(self.s);
         let (fa, fb) = (&self.dchi_dx[0][..s * s], &self.dchi_dx[1][..s * s]);
@@ -522,6 +581,13 @@ impl ContactValues {
     pub fn dchi_row(&self, k: usize, i: usize) -> &[f64] {
         let start = (k * self.s + i) * self.s;
         &self.dchi[start..start + self.s]
+    }
+
+    /// ∂χ_ij/∂n_k for fixed k: the s × s block over (i, j), row-major (contiguous).
+    #[inline]
+    pub fn dchi_block(&self, k: usize) -> &[f64] {
+        let n = self.s * self.s;
+        &self.dchi[k * n..(k + 1) * n]
     }
 
     /// The whole table ∂χ_ij/∂n_k, at `[(k*s + i)*s + j]`.
@@ -674,6 +740,24 @@ mod tests {
                         }
                     }
                 }
+            }
+        }
+    }
+
+    /// The monomial coefficients of [`pair_polynomial`] reproduce σ_ij^d Σ_k c_k D_ij^k.
+    #[test]
+    fn pair_polynomial_reproduces_pair_tables() {
+        let c = [0.7, -1.3, 2.9];
+        for d in [2, 3] {
+            let coef = pair_polynomial(d, &c);
+            for (si, sj) in [(1.0, 1.0), (1.0, 2.5), (0.3, 1.7)] {
+                let (s_ij, d_ij) = (0.5 * (si + sj), si * sj / (0.5 * (si + sj)));
+                let direct = s_ij.powi(d as i32) * (0..d).map(|k| c[k] * d_ij.powi(k as i32)).sum::<f64>();
+                let poly: f64 = (0..4)
+                    .flat_map(|a| (0..4).map(move |b| (a, b)))
+                    .map(|(a, b)| f64::powi(si, a as i32) * coef[a][b] * f64::powi(sj, b as i32))
+                    .sum();
+                assert!((poly - direct).abs() <= 1e-14 * direct.abs(), "d={d}: {poly} vs {direct}");
             }
         }
     }

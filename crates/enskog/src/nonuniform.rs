@@ -10,8 +10,17 @@
 //! pressure of χ_ij (docs/theory.md §2); both models here are built so.
 
 use crate::Error;
+use crate::contact::{moments_sized, pair_polynomial};
 use crate::linalg::{Lu, Mat, sized};
 use crate::pair::Pairs;
+
+/// The name of the I_ijℓ system in `Error::Singular`.
+const SYSTEM: &str = "I_ijl Laplacian";
+
+/// From this many species on, the Laplacian system is solved through its low-rank structure
+/// ([`Nonuniform::solve_low_rank`], O(s²)) instead of by an (s−1) × (s−1) factorisation (O(s³),
+/// cheaper only for the smallest systems).
+const LOW_RANK_FROM: usize = 4;
 
 /// The gradient factors of the non-uniform contact values, with their working arrays:
 /// G_ilj = ∂ln χ_il/∂n_j + Ĩ_ilj, Ĩ_ilj = I_ilj/n_j — the bracket (n_j∂ln χ_il/∂n_j + I_ilj) of seed
@@ -22,14 +31,20 @@ pub struct Nonuniform {
     s: usize,
     /// G_ilj, stored `[(j*s + i)*s + l]` (contiguous in l).
     gradient: Vec<f64>,
-    /// ∂βμ_i^ex/∂n_j, row-major.
-    pub dmu: Vec<f64>,
+    /// ∂βμ_i^ex/∂n_j, row-major (scratch of the factorised route).
+    dmu: Vec<f64>,
     /// a_i^(j) at `[j*s + i]` (contiguous in i, for the table).
     a_by_j: Vec<f64>,
     /// The (s−1) × (s−1) Laplacian with the reference species dropped, and its right-hand sides
     /// R̃_ij (rows i ≠ r), overwritten by the solutions a_i^(j).
     lu: Lu,
     rhs: Mat,
+    /// The 4 × 4 system of the low-rank route, its right-hand sides (overwritten by Z), and the
+    /// per-species vectors 1/d_i and u_iq (at `[q*s + i]`).
+    lu4: Lu,
+    z: Mat,
+    inv_d: Vec<f64>,
+    u: Vec<f64>,
 }
 
 impl Nonuniform {
@@ -43,6 +58,10 @@ impl Nonuniform {
             a_by_j: vec![0.0; s * s],
             lu: Lu::new(m),
             rhs: Mat::zeros(m, s),
+            lu4: Lu::new(4),
+            z: Mat::zeros(4, 4),
+            inv_d: vec![0.0; s],
+            u: vec![0.0; 4 * s],
         }
     }
 
@@ -53,8 +72,14 @@ impl Nonuniform {
         &self.gradient[start..start + self.s]
     }
 
-    /// Solves the Laplacian system of spec §10.2 for every j at once (one factorisation), then
-    /// tabulates G_ilj.
+    /// G_ilj for fixed j: the s × s block over (i, l), row-major (contiguous).
+    #[inline]
+    pub fn gradient_block(&self, j: usize) -> &[f64] {
+        let n = self.s * self.s;
+        &self.gradient[j * n..(j + 1) * n]
+    }
+
+    /// Solves the Laplacian system of spec §10.2 for every j at once, then tabulates G_ilj.
     pub fn update(&mut self, p: &Pairs) -> Result<(), Error> {
         crate::with_size!(p.s, S => self.update_sized::<S>(p))
     }
@@ -63,23 +88,24 @@ impl Nonuniform {
     /// G_ilj = (∂χ_il/∂n_j)/χ_il + a_i^(j) − a_l^(j).
     fn update_sized<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        if s > 1 {
+        if s >= LOW_RANK_FROM {
+            self.solve_low_rank::<S>(p)?;
+        } else if s > 1 {
             self.solve_laplacian::<S>(p)?;
         } else {
             self.a_by_j.fill(0.0);
         }
-        let a_by_j = &self.a_by_j[..s * s];
         let chi = &p.chi[..s * s];
+        let a_by_j = &self.a_by_j[..s * s];
         let dchi = &p.contact.dchi_values()[..s * s * s];
         let gradient = &mut self.gradient[..s * s * s];
-        for j in 0..s {
-            let a_j = &a_by_j[j * s..][..s];
-            for i in 0..s {
-                let at = (j * s + i) * s;
-                let (g, d, c) = (&mut gradient[at..][..s], &dchi[at..][..s], &chi[i * s..][..s]);
-                let a_ij = a_j[i];
-                for l in 0..s {
-                    g[l] = d[l] / c[l] + (a_ij - a_j[l]);
+        for ((g_j, d_j), a_j) in
+            gradient.chunks_exact_mut(s * s).zip(dchi.chunks_exact(s * s)).zip(a_by_j.chunks_exact(s))
+        {
+            let rows = g_j.chunks_exact_mut(s).zip(d_j.chunks_exact(s)).zip(chi.chunks_exact(s));
+            for (((g, d), c), &a_ij) in rows.zip(a_j) {
+                for (((g, &d), &c), &a_lj) in g.iter_mut().zip(d).zip(c).zip(a_j) {
+                    *g = d / c + (a_ij - a_lj);
                 }
             }
         }
@@ -89,7 +115,7 @@ impl Nonuniform {
     /// a_i^(j) of Σ_l W_il (a_i − a_l) = R̃_ij, W_il = n_l σ_il^d χ_il, into `self.a_by_j`. The free
     /// constant is fixed by a_r = 0 for the most abundant species r, whose (dependent) equation is
     /// dropped: the remaining (s−1) × (s−1) system in a_{i≠r} is solved for all j with one
-    /// factorisation.
+    /// factorisation (for s = 2 a division: the MFIX binary formula).
     fn solve_laplacian<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         let m = s - 1;
@@ -114,8 +140,21 @@ impl Nonuniform {
             }
             row[ii] = (0..s).filter(|&l| l != i).fold(0.0, |sum, l| sum + w(l));
         }
-        self.lu.factor("I_ijl Laplacian")?;
-        self.lu.solve(&mut self.rhs, "I_ijl Laplacian")?;
+        if m == 1 {
+            let pivot = lap[0];
+            if pivot == 0.0 || !pivot.is_finite() {
+                return Err(Error::Singular { system: SYSTEM });
+            }
+            for x in rhs.iter_mut() {
+                *x /= pivot;
+            }
+            if !rhs.iter().all(|x| x.is_finite()) {
+                return Err(Error::Singular { system: SYSTEM });
+            }
+        } else {
+            self.lu.factor(SYSTEM)?;
+            self.lu.solve(&mut self.rhs, SYSTEM)?;
+        }
         let rhs = &self.rhs.as_slice()[..m * s];
         let a_by_j = &mut self.a_by_j[..s * s];
         for j in 0..s {
@@ -129,6 +168,107 @@ impl Nonuniform {
         }
         Ok(())
     }
+
+    /// The same a_i^(j) through the low-rank structure of the system (docs/theory.md §2). Every
+    /// pair table in it is σ_il^d times a polynomial of degree d − 1 in D_il = σ_iσ_l/σ_il, i.e.
+    /// Σ_ab σ_i^a C_ab σ_l^b with a, b ≤ d ([`pair_polynomial`]); with P_ia = σ_i^a (a = 0…3),
+    /// N = diag(n_i) and the moments M = Pᵀn:
+    ///
+    /// * the Laplacian is L = D − P C Pᵀ N, D = diag(d_i), d_i = Σ_l W_il = (P C M)_i, for
+    ///   σ_il^d χ_il ↔ C;
+    /// * the sources are R̃ = P Q Pᵀ, Q = (2/V_d)H − 2C − Σ_a (C_a M) ⊗ c_a e_{k_a}, with H the
+    ///   moment Hessian (∂βμ_i^ex/∂n_j = (P H Pᵀ)_ij), σ_il^d ∂χ_il/∂X_a ↔ C_a and
+    ///   ∂X_a/∂n_j = c_a σ_j^{k_a} (spec §10.2, with the rank-2 ∂χ of [`crate::contact`]).
+    ///
+    /// L is singular (L1 = 0, nᵀL = 0); L' = L + τ1nᵀ = D − P C' Pᵀ N, C' = C − τe₀e₀ᵀ, is not, and
+    /// (as nᵀR̃ = 0) its solution solves L A = R̃ with the gauge nᵀA = 0 (G_ilj holds only
+    /// differences a_i − a_l). By the Woodbury identity, with S = Pᵀ N D⁻¹ P
+    /// (S_ab = Σ_i n_i σ_i^(a+b)/d_i),
+    ///
+    /// A = D⁻¹ P Z Pᵀ, (I − C'S) Z = Q,
+    ///
+    /// one 4 × 4 system. τ = (Mᵀ C M)/M₀² moves the gauge eigenvalue of I − C'S to ≈ 1.
+    fn solve_low_rank<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
+        let s = sized::<S>(p.s);
+        let (sigma, n) = (&p.diameter[..s], &p.n[..s]);
+        let moments = moments_sized::<S>(sigma, n);
+        let (c, q) = source_coefficients::<S>(p);
+        let z = &mut self.z.as_mut_slice()[..16];
+        for (row, q_a) in z.chunks_exact_mut(4).zip(&q) {
+            row.copy_from_slice(q_a);
+        }
+        // d_i = Σ_a σ_i^a (CM)_a, and the power sums t_k = Σ_i n_i σ_i^k/d_i of S_ab = t_(a+b).
+        let cm = times(&c, &moments);
+        let inv_d = &mut self.inv_d[..s];
+        let mut t = [0.0; 7];
+        for ((inv, &x), &n_i) in inv_d.iter_mut().zip(sigma).zip(n) {
+            *inv = 1.0 / (((cm[3] * x + cm[2]) * x + cm[1]) * x + cm[0]);
+            let mut w = n_i * *inv;
+            for t_k in &mut t {
+                *t_k += w;
+                w *= x;
+            }
+        }
+        let tau = (0..4).map(|a| moments[a] * cm[a]).sum::<f64>() / (moments[0] * moments[0]);
+        let mut c_gauge = c;
+        c_gauge[0][0] -= tau;
+        let lhs = &mut self.lu4.matrix().as_mut_slice()[..16];
+        for a in 0..4 {
+            for b in 0..4 {
+                let cs: f64 = (0..4).map(|k| c_gauge[a][k] * t[k + b]).sum();
+                lhs[a * 4 + b] = f64::from(u8::from(a == b)) - cs;
+            }
+        }
+        self.lu4.factor(SYSTEM)?;
+        self.lu4.solve(&mut self.z, SYSTEM)?;
+        // a_i^(j) = Σ_q u_iq σ_j^q, u_iq = Σ_p σ_i^p Z_pq / d_i.
+        let z = &self.z.as_slice()[..16];
+        let u = &mut self.u[..4 * s];
+        for (i, (&x, &inv)) in sigma.iter().zip(inv_d.iter()).enumerate() {
+            for q in 0..4 {
+                u[q * s + i] = inv * (((z[12 + q] * x + z[8 + q]) * x + z[4 + q]) * x + z[q]);
+            }
+        }
+        let (u0, rest) = u.split_at(s);
+        let (u1, rest) = rest.split_at(s);
+        let (u2, u3) = rest.split_at(s);
+        for (a_j, &x) in self.a_by_j[..s * s].chunks_exact_mut(s).zip(sigma) {
+            for ((((a, &u0), &u1), &u2), &u3) in a_j.iter_mut().zip(u0).zip(u1).zip(u2).zip(u3) {
+                *a = ((u3 * x + u2) * x + u1) * x + u0;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// M ↦ C M for a 4 × 4 C.
+#[inline(always)]
+fn times(c: &[[f64; 4]; 4], m: &[f64; 4]) -> [f64; 4] {
+    std::array::from_fn(|a| ((c[a][3] * m[3] + c[a][2] * m[2]) + c[a][1] * m[1]) + c[a][0] * m[0])
+}
+
+/// The monomial coefficients (C, Q) of the I_ijℓ system (see [`Nonuniform::solve_low_rank`]):
+/// σ_il^d χ_il = Σ_ab σ_i^a C_ab σ_l^b and R̃_ij = Σ_ab σ_i^a Q_ab σ_j^b,
+/// Q = (2/V_d)H − 2C − Σ_a (C_a M) ⊗ c_a e_{k_a} (spec §10.2: R̃_ij = (2/V_d) ∂βμ_i^ex/∂n_j
+/// − 2σ_ij^d χ_ij − Σ_l n_l σ_il^d ∂χ_il/∂n_j, with ∂βμ_i^ex/∂n_j = Σ_ab σ_i^a H_ab σ_j^b and
+/// ∂χ_il/∂n_j = Σ_a (∂χ_il/∂X_a) c_a σ_j^{k_a}). The cancellation of R̃ as φ → 0 then happens
+/// once per coefficient instead of once per pair.
+#[inline(always)]
+fn source_coefficients<const S: usize>(p: &Pairs) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+    let d = p.d.get();
+    let moments = moments_sized::<S>(&p.diameter, &p.n);
+    let poly = p.model.polynomials(moments);
+    let h = p.model.moment_hessian(moments);
+    let c = pair_polynomial(d, &poly.chi);
+    let cv = 2.0 / p.c.v_d;
+    let mut q: [[f64; 4]; 4] = std::array::from_fn(|a| std::array::from_fn(|b| cv * h[a][b] - 2.0 * c[a][b]));
+    for (f, &(w, k)) in poly.dchi_dx.iter().zip(&poly.weight) {
+        let cm_a = times(&pair_polynomial(d, f), &moments);
+        for (q_a, cm) in q.iter_mut().zip(cm_a) {
+            q_a[k] -= w * cm;
+        }
+    }
+    (c, q)
 }
 
 /// Row i of R̃_ij = R_ij/n_j = (2/V_d) ∂βμ_i^ex/∂n_j − 2σ_ij^d χ_ij − Σ_l n_l σ_il^d ∂χ_il/∂n_j
@@ -174,4 +314,94 @@ pub fn reduced_source(p: &Pairs) -> Mat {
         reduced_source_row::<0>(p, &dmu, i, out.row_mut(i));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dimension::Dimension;
+    use crate::mixture::{Mixture, Restitution, Species};
+
+    /// The gauge-free part of the solution, a_i^(j) − a_l^(j), at `[(j*s + i)*s + l]`.
+    fn differences(nu: &Nonuniform) -> Vec<f64> {
+        let s = nu.s;
+        let mut out = vec![0.0; s * s * s];
+        for j in 0..s {
+            for i in 0..s {
+                for l in 0..s {
+                    out[(j * s + i) * s + l] = nu.a_by_j[j * s + i] - nu.a_by_j[j * s + l];
+                }
+            }
+        }
+        out
+    }
+
+    /// The monomial coefficients of R̃_ij reproduce the per-pair sources of spec §10.2, and the
+    /// low-rank (Woodbury) solution of the I_ijℓ system equals the factorised Laplacian's, for
+    /// both models, s = 2…8, dilute and dense states, wide, nearly equal and equal diameters, and a
+    /// species of zero density. Both lose ~ε/φ to the cancellation in R̃_ij as φ → 0 (against
+    /// 50-digit references the low-rank route was the more accurate: 1e-12 against 1e-11 at
+    /// φ = 1e-4), hence the tolerance.
+    #[test]
+    fn low_rank_route_matches_factorised_laplacian() {
+        let sigma_all = [1.0, 1.7, 2.3, 0.8, 1.2, 3.1, 0.6, 1.05];
+        let x_all = [0.05, 0.03, 0.01, 0.08, 0.02, 0.004, 0.1, 0.3];
+        for d in [Dimension::Two, Dimension::Three] {
+            for s in 2..=8 {
+                for spread in [1.0, 1e-3, 0.0] {
+                    let sigma: Vec<f64> = sigma_all[..s].iter().map(|x| 1.0 + spread * (x - 1.0)).collect();
+                    let species =
+                        sigma.iter().map(|&x| Species { name: "A".into(), mass: x * x, diameter: x }).collect();
+                    let mix = Mixture::new(d, species, &Restitution::Uniform(0.9), None).unwrap();
+                    let mut p = crate::pair::Pairs::for_mixture(&mix);
+                    let c = d.ball_volume_factor();
+                    let di = d.get() as i32;
+                    let phi0: f64 = c * x_all[..s].iter().zip(&sigma).map(|(x, y)| x * y.powi(di)).sum::<f64>();
+                    for (phi, zero) in [(1e-4, false), (0.05, false), (0.3, true), (0.6, false)] {
+                        let mut n: Vec<f64> = x_all[..s].iter().map(|x| x * phi / phi0).collect();
+                        if zero {
+                            n[s / 2] = 0.0;
+                        }
+                        p.update(&n, 1.0);
+                        // The monomial form of R̃_ij against the per-pair formula of spec §10.2, on the
+                        // scale of the terms that cancel in it (R̃ = O(φ²) as φ → 0).
+                        let (_, q) = source_coefficients::<0>(&p);
+                        let direct = reduced_source(&p);
+                        let scale = (0..s * s).fold(0.0f64, |m, ij| m.max(2.0 * p.sigma_d[ij] * p.chi[ij]));
+                        for i in 0..s {
+                            for j in 0..s {
+                                let (x, y) = (sigma[i], sigma[j]);
+                                let v: f64 = (0..4)
+                                    .flat_map(|a| (0..4).map(move |b| (a, b)))
+                                    .map(|(a, b)| x.powi(a as i32) * q[a][b] * y.powi(b as i32))
+                                    .sum();
+                                let tol = 1e-14 * scale;
+                                assert!(
+                                    (v - direct[(i, j)]).abs() <= tol,
+                                    "d={} s={s} φ={phi}: R̃ {v} vs {}",
+                                    d.get(),
+                                    direct[(i, j)]
+                                );
+                            }
+                        }
+                        let mut nu = Nonuniform::new(s);
+                        nu.solve_laplacian::<0>(&p).unwrap();
+                        let reference = differences(&nu);
+                        nu.solve_low_rank::<0>(&p).unwrap();
+                        let fast = differences(&nu);
+                        // The scale of G_ilj: its ∂ln χ part, or the differences themselves.
+                        let dlnchi = p.contact.dchi_values().iter().enumerate().map(|(k, x)| x / p.chi[k % (s * s)]);
+                        let big = reference.iter().copied().chain(dlnchi).fold(0.0f64, |m, x| m.max(x.abs()));
+                        for (a, b) in fast.iter().zip(&reference) {
+                            assert!(
+                                (a - b).abs() <= (1e-13 + 2e-15 / phi) * big,
+                                "d={} s={s} spread={spread} φ={phi}: {a} vs {b} (scale {big})",
+                                d.get()
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
 }

@@ -98,17 +98,33 @@ impl Pairs {
     }
 
     /// Recomputes the pair quantities from the current m_i and σ_i (and α_ij, if given row-major),
-    /// for batches with per-state species properties.
+    /// for batches with per-state species properties ([`Pairs::set_diameters`] and
+    /// [`Pairs::set_masses`] in one pass).
     pub fn set_mechanics(&mut self, alpha: Option<&[f64]>) {
         if let Some(a) = alpha {
             self.alpha.copy_from_slice(a);
         }
-        crate::with_size!(self.s, S => self.set_mechanics_sized::<S>())
+        crate::with_size!(self.s, S => self.set_mechanics_sized::<S, true, true>())
     }
 
-    /// σ_ij, σ_ij^(d−1), σ_ij^d, μ_ij and ε_ij = μ_ji(1 + α_ij) from m_i, σ_i and α_ij, for s = S
-    /// known at compile time (S = 0: any s), row by row over contiguous slices.
-    fn set_mechanics_sized<const S: usize>(&mut self) {
+    /// Recomputes σ_ij, σ_ij^(d−1) and σ_ij^d from the current σ_i (when only the diameters vary).
+    pub fn set_diameters(&mut self) {
+        crate::with_size!(self.s, S => self.set_mechanics_sized::<S, true, false>())
+    }
+
+    /// Recomputes μ_ij and ε_ij from the current m_i (and α_ij, if given row-major), when only the
+    /// masses and/or the restitution vary.
+    pub fn set_masses(&mut self, alpha: Option<&[f64]>) {
+        if let Some(a) = alpha {
+            self.alpha.copy_from_slice(a);
+        }
+        crate::with_size!(self.s, S => self.set_mechanics_sized::<S, false, true>())
+    }
+
+    /// From σ_i (if `DIAMETERS`): σ_ij, σ_ij^(d−1), σ_ij^d; from m_i and α_ij (if `MASSES`):
+    /// μ_ij and ε_ij = μ_ji(1 + α_ij); for s = S known at compile time (S = 0: any s), row by row
+    /// over contiguous slices.
+    fn set_mechanics_sized<const S: usize, const DIAMETERS: bool, const MASSES: bool>(&mut self) {
         let s = sized::<S>(self.s);
         let (m, diameter) = (&self.m[..s], &self.diameter[..s]);
         let three = self.d == Dimension::Three;
@@ -119,11 +135,15 @@ impl Pairs {
             let (mu, alpha, eps) = (&mut self.mu[range.clone()], &self.alpha[range.clone()], &mut self.eps[range]);
             let (m_i, d_i) = (m[i], diameter[i]);
             for j in 0..s {
-                let x = 0.5 * (d_i + diameter[j]);
-                sigma[j] = x;
-                (sigma_dm1[j], sigma_d[j]) = if three { (x * x, x * x * x) } else { (x, x * x) };
-                mu[j] = m_i / (m_i + m[j]);
-                eps[j] = m[j] / (m[j] + m_i) * (1.0 + alpha[j]);
+                if DIAMETERS {
+                    let x = 0.5 * (d_i + diameter[j]);
+                    sigma[j] = x;
+                    (sigma_dm1[j], sigma_d[j]) = if three { (x * x, x * x * x) } else { (x, x * x) };
+                }
+                if MASSES {
+                    mu[j] = m_i / (m_i + m[j]);
+                    eps[j] = m[j] / (m[j] + m_i) * (1.0 + alpha[j]);
+                }
             }
         }
     }
@@ -233,6 +253,46 @@ impl Thermal {
                 t[j] = si[j] / s_i;
                 w[j] = (2.0 * (s_i + si[j])).sqrt();
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mixture::{Restitution, Species};
+
+    /// [`Pairs::set_diameters`] + [`Pairs::set_masses`] equal [`Pairs::set_mechanics`] and the
+    /// tables of [`Pairs::for_mixture`] bit for bit.
+    #[test]
+    fn partial_mechanics_updates_match_full_tables() {
+        let alpha = vec![vec![0.9, 0.7, 0.8], vec![0.7, 0.6, 0.95], vec![0.8, 0.95, 1.0]];
+        let species = [(1.0, 1.0), (2.7, 1.6), (0.4, 0.7)]
+            .map(|(mass, diameter)| Species { name: "A".into(), mass, diameter })
+            .to_vec();
+        let mix = Mixture::new(Dimension::Three, species, &Restitution::Matrix(alpha.clone()), None).unwrap();
+        let reference = Pairs::for_mixture(&mix);
+        let mut p = Pairs::for_mixture(
+            &Mixture::new(
+                Dimension::Three,
+                (0..3).map(|_| Species { name: "B".into(), mass: 1.0, diameter: 1.0 }).collect(),
+                &Restitution::Uniform(0.5),
+                None,
+            )
+            .unwrap(),
+        );
+        p.m.copy_from_slice(&reference.m);
+        p.diameter.copy_from_slice(&reference.diameter);
+        let mut q = p.clone();
+        p.set_diameters();
+        p.set_masses(Some(&alpha.concat()));
+        q.set_mechanics(Some(&alpha.concat()));
+        for t in [&p, &q] {
+            assert_eq!(t.sigma, reference.sigma);
+            assert_eq!(t.sigma_dm1, reference.sigma_dm1);
+            assert_eq!(t.sigma_d, reference.sigma_d);
+            assert_eq!(t.mu, reference.mu);
+            assert_eq!(t.eps, reference.eps);
         }
     }
 }
