@@ -17,15 +17,16 @@ pub struct ZetaU {
     pub value: f64,
     /// e_i (s × 1).
     pub e: Mat,
-    /// v_j = Σ_i (1−α_ij²) m_ij^red χ_ij σ_ij^(d−1) n_i n_j/w_ij, the weights of e_j s_j² in ζ_U1.
-    weights: Vec<f64>,
+    /// v_j = Σ_i (1−α_ij²) m_ij^red χ_ij σ_ij^(d−1) n_i n_j/w_ij, the weights of e_j s_j² in ζ_U1
+    /// (the first s), then 3s working rows of [`system`].
+    rows: Vec<f64>,
     lu: Lu,
 }
 
 impl ZetaU {
     /// Buffers for s species.
     pub fn new(s: usize) -> Self {
-        Self { value: 0.0, e: Mat::zeros(s, 1), weights: vec![0.0; s], lu: Lu::new(s) }
+        Self { value: 0.0, e: Mat::zeros(s, 1), rows: vec![0.0; 4 * s], lu: Lu::new(s) }
     }
 
     /// ζ_U = ζ_U0 + ζ_U1 (spec §7).
@@ -36,12 +37,12 @@ impl ZetaU {
     /// [`ZetaU::update`] for s = S known at compile time (S = 0: any s).
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        let zeta_u0 = system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.e, &mut self.weights);
+        let (v, rows) = self.rows[..4 * s].split_at_mut(s);
+        let (zeta_u0, n_total) = system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.e, v, rows);
         self.lu.factor("first-order cooling rate (e_i)")?;
         self.lu.solve(&mut self.e, "first-order cooling rate (e_i)")?;
         let (e, s_i) = (&self.e.as_slice()[..s], &th.s_i[..s]);
-        let sum: f64 = self.weights[..s].iter().zip(e).zip(s_i).map(|((v, e), s)| v * e * s * s).sum();
-        let n_total: f64 = p.n[..s].iter().sum();
+        let sum: f64 = v.iter().zip(e).zip(s_i).map(|((v, e), s)| v * e * s * s).sum();
         let zeta_u1 = 3.0 * p.c.b / (p.c.d * n_total * p.temperature) * sum;
         self.value = zeta_u0 + zeta_u1;
         Ok(())
@@ -65,7 +66,21 @@ impl ZetaU {
 /// ζ_U1 = (3B/(d nT)) Σ_ij (1−α_ij²) m_ij^red χ_ij σ_ij^(d−1) n_i n_j e_j s_j²/w_ij = (3B/(d nT)) Σ_j v_j e_j s_j²
 /// (seed Eq. 6.6c, second line, with ∫∫ f_i f_j S₂(c_j²) g³ = (3/2)G_d(d+1) n_in_j s_j²/w_ij and
 /// 𝓑₃G_d(d+1) = 2B; m_ij^red = m_i μ_ji).
-fn system<const S: usize>(p: &Pairs, th: &Thermal, zeta0: f64, psi: &mut Mat, b: &mut Mat, weights: &mut [f64]) -> f64 {
+///
+/// One row i at a time: the pair terms over j are written elementwise into working rows (so that
+/// the pass over j vectorises) and summed afterwards; the species sums of ζ_U0 and of the weights
+/// v_j are accumulated per column j and weighted by n_j at the end. (1−α_ij²)μ_ji = (1−α_ij)ε_ij.
+/// Returns (ζ_U0, n); `v` receives v_j, `rows` (3s) is scratch.
+#[allow(clippy::too_many_arguments)]
+fn system<const S: usize>(
+    p: &Pairs,
+    th: &Thermal,
+    zeta0: f64,
+    psi: &mut Mat,
+    b: &mut Mat,
+    v: &mut [f64],
+    rows: &mut [f64],
+) -> (f64, f64) {
     let s = sized::<S>(p.s);
     let ss = s * s;
     let d = p.c.d;
@@ -78,20 +93,22 @@ fn system<const S: usize>(p: &Pairs, th: &Thermal, zeta0: f64, psi: &mut Mat, b:
     let k0 = [-(78.0 + 24.0 * d), -(200.0 + 64.0 * d), -(160.0 + 56.0 * d), -(32.0 + 16.0 * d)];
     let (m, n, t_i) = (&p.m[..s], &p.n[..s], &th.t_i[..s]);
     let (chi, sigma_dm1, sigma_d) = (&p.chi[..ss], &p.sigma_dm1[..ss], &p.sigma_d[..ss]);
-    let (eps, mu, alpha, t, w) = (&p.eps[..ss], &p.mu[..ss], &p.alpha[..ss], &th.t[..ss], &th.w[..ss]);
+    let (eps, alpha, t, w) = (&p.eps[..ss], &p.alpha[..ss], &th.t[..ss], &th.w[..ss]);
     let psi = &mut psi.as_mut_slice()[..ss];
     let b = &mut b.as_mut_slice()[..s];
-    let weights = &mut weights[..s];
-    weights.fill(0.0);
-    let mut u0 = 0.0;
+    let v = &mut v[..s];
+    // Per column j: Σ_i (1−α_ij²)μ_ji χ_ij σ_ij^d n_iT_i (ζ_U0), and the Z₁ and source terms of row i.
+    let (u0, rest) = rows[..3 * s].split_at_mut(s);
+    let (z1, src) = rest.split_at_mut(s);
+    v.fill(0.0);
+    u0.fill(0.0);
     for i in 0..s {
         let r = i * s..(i + 1) * s;
         let (chi_i, sdm1_i, sd_i) = (&chi[r.clone()], &sigma_dm1[r.clone()], &sigma_d[r.clone()]);
         let (eps_i, alpha_i, t_row, w_i) = (&eps[r.clone()], &alpha[r.clone()], &t[r.clone()], &w[r.clone()]);
         let psi_i = &mut psi[r];
-        let (ni, mini) = (n[i], m[i] * n[i]);
-        let (mut diag, mut src, mut u0_i) = (0.0, 0.0, 0.0);
-        for (j, mu_j) in mu.chunks_exact(s).enumerate() {
+        let (mi, niti) = (m[i] * n[i], n[i] * t_i[i]);
+        for j in 0..s {
             let (e, tij, wij) = (eps_i[j], t_row[j], w_i[j]);
             let tp = 1.0 + tij;
             let x = e * tp;
@@ -100,21 +117,24 @@ fn system<const S: usize>(p: &Pairs, th: &Thermal, zeta0: f64, psi: &mut Mat, b:
             let k0 = ((k0[3] * tij + k0[2]) * tij + k0[1]) * tij + k0[0];
             let p1 = ((30.0 * x + k2) * x + k1) * x + k0;
             let p2 = ((10.0 * x - 8.0) * x - 3.0) * x - 2.0;
-            let nj = n[j];
             let cs = chi_i[j] * sdm1_i[j];
-            let g = cs * nj * e * wij / (tp * tp * tp);
-            diag += g * p1;
-            psi_i[j] = c_psi3 * g * tij * tij * p2;
             let csd = chi_i[j] * sd_i[j];
-            src += nj * csd * e * e * (x - 2.0) * (5.0 * x - 6.0);
-            let inel = (1.0 - alpha_i[j] * alpha_i[j]) * mu_j[i];
-            u0_i += inel * csd * nj;
-            weights[j] += inel * cs * mini * nj / wij;
+            let g = cs * n[j] * e * wij / (tp * tp * tp);
+            z1[j] = g * p1;
+            psi_i[j] = c_psi3 * g * tij * tij * p2;
+            src[j] = n[j] * csd * e * e * (x - 2.0) * (5.0 * x - 6.0);
+            let inel = (1.0 - alpha_i[j]) * e;
+            u0[j] += niti * inel * csd;
+            v[j] += mi * inel * cs / wij;
         }
-        psi_i[i] += c_psi * diag - 1.5 * zeta0;
-        b[i] = c_b * src;
-        u0 += u0_i * ni * t_i[i];
+        psi_i[i] += c_psi * z1.iter().sum::<f64>() - 1.5 * zeta0;
+        b[i] = c_b * src.iter().sum::<f64>();
     }
-    let n_total: f64 = n.iter().sum();
-    -(d + 2.0) / (d * n_total * p.temperature) * p.c.b4 * u0
+    let (mut u0_sum, mut n_total) = (0.0, 0.0);
+    for j in 0..s {
+        u0_sum += u0[j] * n[j];
+        v[j] *= n[j];
+        n_total += n[j];
+    }
+    (-(d + 2.0) / (d * n_total * p.temperature) * p.c.b4 * u0_sum, n_total)
 }

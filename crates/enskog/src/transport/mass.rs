@@ -3,6 +3,7 @@
 //! spec §8–§10), each solved under Σ_i j_0i = 0 (spec §14.1).
 
 use crate::Error;
+use crate::contact::MomentFactors;
 use crate::hcs::HcsDerivatives;
 use crate::linalg::{Lu, Mat, sized};
 use crate::nonuniform::Nonuniform;
@@ -25,37 +26,24 @@ pub struct MassFlux {
     pub dp: Vec<f64>,
     /// Per-pair tables of one state (see [`PairTables`]).
     tables: PairTables,
-    /// Per-species scratch (2s) of the diffusion right-hand side.
-    scratch: Vec<f64>,
     lu: Lu,
 }
 
-/// Per-pair factors, computed in one pass over the pairs and shared by ∂p/∂n_j and the diffusion
-/// source (all s × s row-major, pair (i, l) at `i * s + l`; g_il = (1+α_il)σ_il^dχ_il):
-/// - `a_over_n` = A_il/(d n_l) = 𝓑₂ n_i g_il (μ_li T_i + μ_il T_l), `half_a` = ½A_il/d, and
-///   `c_il` = C_il/d = 𝓑₂ n_in_l μ_il g_il (A, C of [`diffusion_rhs`]);
-/// - `q` = μ_li(1+α_il)σ_il^d n_iT_in_l, the weight of ∂χ_il/∂n_j in ∂p/∂n_j;
-/// - `h` = Σ_l μ_li g_il n_l and `col` = Σ_i μ_li g_il n_iT_i (length s; see [`pressure_derivatives`]).
+/// Per-pair factors of one state, filled by [`pair_pass`] and used by [`diffusion_rhs`] (s × s
+/// row-major, pair (i, l) at `i * s + l`): `half_a` = ½A_il/d and `c` = C_il/d + δ_il n_i (A, C of
+/// [`diffusion_rhs`]; the δ_il n_i carries the term n_i ∂T_i/∂n_j of the source into the product
+/// with ∂T/∂n); per species `w` = ρ/m_j and `z` = (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j.
 #[derive(Debug, Clone)]
 struct PairTables {
-    a_over_n: Vec<f64>,
     half_a: Vec<f64>,
-    c_il: Vec<f64>,
-    q: Vec<f64>,
-    h: Vec<f64>,
-    col: Vec<f64>,
+    c: Vec<f64>,
+    w: Vec<f64>,
+    z: Vec<f64>,
 }
 
 impl PairTables {
     fn new(s: usize) -> Self {
-        Self {
-            a_over_n: vec![0.0; s * s],
-            half_a: vec![0.0; s * s],
-            c_il: vec![0.0; s * s],
-            q: vec![0.0; s * s],
-            h: vec![0.0; s],
-            col: vec![0.0; s],
-        }
+        Self { half_a: vec![0.0; s * s], c: vec![0.0; s * s], w: vec![0.0; s], z: vec![0.0; s] }
     }
 }
 
@@ -70,7 +58,6 @@ impl MassFlux {
             partial_pressure: vec![0.0; s],
             dp: vec![0.0; s],
             tables: PairTables::new(s),
-            scratch: vec![0.0; 2 * s],
             lu: Lu::new(s),
         }
     }
@@ -97,8 +84,21 @@ impl MassFlux {
         nonuniform: &Nonuniform,
     ) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        pair_pass::<S>(p, th, &mut self.nu, &mut self.partial_pressure, &mut self.tables);
-        pressure_derivatives::<S>(p, th, der, &self.tables, &mut self.dp);
+        // The pair pass, with the rank-2 form of ∂χ/∂n folded in when the model has one (two
+        // inlined copies, so that the branch is resolved outside the pair loop).
+        let factors = p.contact.moment_factors();
+        let (pi, dp, md, tab) =
+            (&mut self.partial_pressure, &mut self.dp, &mut self.mutual_diffusion, &mut self.tables);
+        match factors {
+            Some(f) => {
+                let q = pair_pass::<S>(p, th, der, Some(f), &mut self.nu, pi, dp, tab, md);
+                pressure_derivatives::<S>(p, th, Some((f, q)), dp);
+            }
+            None => {
+                pair_pass::<S>(p, th, der, None, &mut self.nu, pi, dp, tab, md);
+                pressure_derivatives::<S>(p, th, None, dp);
+            }
+        }
         let (m, n) = (&p.m[..s], &p.n[..s]);
         // ρ, and the species of largest ρ_i (as `Pairs::heaviest_component`), whose equation the
         // constraint Σ_i X_i = 0 replaces.
@@ -110,21 +110,23 @@ impl MassFlux {
                 (constrained, rho_max) = (i, rho_i);
             }
         }
-        let pressure: f64 = self.partial_pressure.iter().sum();
+        let p_i = &self.partial_pressure[..s];
+        let pressure: f64 = p_i.iter().sum();
 
         // Thermal diffusion, spec §8.2: Σ_j (ν_ij − ζ⁽⁰⁾δ_ij) D_j^T = b_i^T, b_i^T = (p_i − (ρ_i/ρ)p)/ρ.
-        self.lu.load_shifted(&self.nu, -zeta0);
-        self.lu.factor_constrained(constrained, "thermal diffusion (D_i^T)")?;
-        let p_i = &self.partial_pressure[..s];
-        for (((b, &pi), &mi), &ni) in self.thermal_diffusion.as_mut_slice()[..s].iter_mut().zip(p_i).zip(m).zip(n) {
+        load_constrained::<S>(&mut self.lu, &self.nu, -zeta0, constrained);
+        self.lu.factor("thermal diffusion (D_i^T)")?;
+        let b_t = &mut self.thermal_diffusion.as_mut_slice()[..s];
+        for (((b, &pi), &mi), &ni) in b_t.iter_mut().zip(p_i).zip(m).zip(n) {
             *b = (pi - mi * ni / rho * pressure) / rho;
         }
-        self.lu.solve_constrained(constrained, &mut self.thermal_diffusion, "thermal diffusion (D_i^T)")?;
+        b_t[constrained] = 0.0;
+        self.lu.solve(&mut self.thermal_diffusion, "thermal diffusion (D_i^T)")?;
 
         // Mobility, spec §9: Σ_l (ν_il + ½ζ⁽⁰⁾δ_il) D_lj^F = −(ρ_i/m_j)(δ_ij − ρ_j/ρ)
         // = (ρ_i/ρ) n_j − δ_ij n_i.
-        self.lu.load_shifted(&self.nu, 0.5 * zeta0);
-        self.lu.factor_constrained(constrained, "mobility (D_ij^F)")?;
+        load_constrained::<S>(&mut self.lu, &self.nu, 0.5 * zeta0, constrained);
+        self.lu.factor("mobility (D_ij^F)")?;
         let df = &mut self.force_mobility.as_mut_slice()[..s * s];
         for (i, df_i) in df.chunks_exact_mut(s).enumerate() {
             let x_i = m[i] * n[i] / rho;
@@ -133,25 +135,25 @@ impl MassFlux {
             }
             df_i[i] -= n[i];
         }
-        self.lu.solve_constrained(constrained, &mut self.force_mobility, "mobility (D_ij^F)")?;
+        row_mut(df, constrained, s).fill(0.0);
+        self.lu.solve(&mut self.force_mobility, "mobility (D_ij^F)")?;
 
         // Ordinary diffusion, spec §10.1, with X_lj = m_l D_lj:
         // Σ_l (ν_il − ½ζ⁽⁰⁾δ_il) X_lj = (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j D_i^T − (ρ/(d m_j)) M̃_ij, Σ_l X_lj = 0.
-        self.lu.load_shifted(&self.nu, -0.5 * zeta0);
-        self.lu.factor_constrained(constrained, "ordinary diffusion (D_ij)")?;
+        load_constrained::<S>(&mut self.lu, &self.nu, -0.5 * zeta0, constrained);
+        self.lu.factor("ordinary diffusion (D_ij)")?;
         diffusion_rhs::<S>(
             p,
-            th,
             der,
             &self.dp,
             nonuniform,
-            &self.tables,
+            &mut self.tables,
             self.thermal_diffusion.as_slice(),
             rho,
-            &mut self.scratch,
             &mut self.mutual_diffusion,
         );
-        self.lu.solve_constrained(constrained, &mut self.mutual_diffusion, "ordinary diffusion (D_ij)")?;
+        row_mut(self.mutual_diffusion.as_mut_slice(), constrained, s).fill(0.0);
+        self.lu.solve(&mut self.mutual_diffusion, "ordinary diffusion (D_ij)")?;
         let x = &mut self.mutual_diffusion.as_mut_slice()[..s * s];
         for (x_l, &ml) in x.chunks_exact_mut(s).zip(m) {
             let inv = 1.0 / ml;
@@ -161,6 +163,23 @@ impl MassFlux {
         }
         Ok(())
     }
+}
+
+/// Loads ν + shift·I into the factorisation buffer with row `constrained` replaced by the
+/// constraint Σ_i X_i = 0 (all ones; spec §14.1) — the operator of [`Lu::factor_constrained`],
+/// written for s = S known at compile time; the right-hand sides then get 0 in that row (as
+/// [`Lu::solve_constrained`] does). The operators have column sums shift (Σ_i ν_ij = 0), so the
+/// equations imply the constraint when shift ≠ 0 and are singular at ζ⁽⁰⁾ = 0; with one equation
+/// replaced the system is equivalent and regular for every α.
+#[inline(always)]
+fn load_constrained<const S: usize>(lu: &mut Lu, nu: &Mat, shift: f64, constrained: usize) {
+    let s = sized::<S>(nu.rows());
+    let (nu, a) = (&nu.as_slice()[..s * s], &mut lu.matrix().as_mut_slice()[..s * s]);
+    a.copy_from_slice(nu);
+    for i in 0..s {
+        a[i * s + i] += shift;
+    }
+    row_mut(a, constrained, s).fill(1.0);
 }
 
 /// Row i (length s) of an s × s row-major pair table.
@@ -175,26 +194,76 @@ fn row_mut(x: &mut [f64], i: usize, s: usize) -> &mut [f64] {
     &mut x[i * s..(i + 1) * s]
 }
 
+/// out += a x for rows of length s (a separate function so that `out` is known not to alias `x`).
+#[inline(always)]
+fn axpy<const S: usize>(out: &mut [f64], a: f64, x: &[f64]) {
+    let s = sized::<S>(x.len());
+    for (o, &v) in out[..s].iter_mut().zip(&x[..s]) {
+        *o += a * v;
+    }
+}
+
+/// out += Σ_l c_l x_l over the rows x_l (length s) of the row-major s × s `x`, two rows per pass
+/// over `out`.
+#[inline(always)]
+fn add_combination<const S: usize>(out: &mut [f64], c: &[f64], x: &[f64]) {
+    let s = sized::<S>(c.len());
+    let out = &mut out[..s];
+    let (c2, x2) = (c[..s].chunks_exact(2), x[..s * s].chunks_exact(2 * s));
+    if let (&[c_l], Some(x_l)) = (c2.remainder(), x2.remainder().get(..s)) {
+        axpy::<S>(out, c_l, x_l);
+    }
+    for (c, x) in c2.zip(x2) {
+        let (x0, x1) = x.split_at(s);
+        for ((o, &a), &b) in out.iter_mut().zip(x0).zip(x1) {
+            *o += c[0] * a + c[1] * b;
+        }
+    }
+}
+
 /// Σ_k a_k b_k for rows of equal length s: in order over s = S for a compile-time S (unrolled), in
-/// four interleaved partial sums for S = 0 (which vectorise).
+/// two interleaved partial sums for S = 0 (one vector register).
 #[inline(always)]
 fn dot<const S: usize>(a: &[f64], b: &[f64]) -> f64 {
     if S > 0 {
         return a[..S].iter().zip(&b[..S]).map(|(x, y)| x * y).sum();
     }
-    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = a4.remainder().iter().zip(b4.remainder()).map(|(x, y)| x * y).sum();
-    let mut acc = [0.0; 4];
-    for (x, y) in a4.zip(b4) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
+    let (a2, b2) = (a.chunks_exact(2), b[..a.len()].chunks_exact(2));
+    let tail: f64 = a2.remainder().iter().zip(b2.remainder()).map(|(x, y)| x * y).sum();
+    let mut acc = [0.0; 2];
+    for (x, y) in a2.zip(b2) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
     }
-    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+    acc[0] + acc[1] + tail
 }
 
-/// One pass over the ordered pairs (i, l): the collision matrix, the partial pressures and the
-/// per-pair tables of [`PairTables`].
+/// (Σ_k a_k b_k, Σ_k a_k c_k) for rows of equal length s, as [`dot`] (sharing the loads of a).
+#[inline(always)]
+fn dot2<const S: usize>(a: &[f64], b: &[f64], c: &[f64]) -> [f64; 2] {
+    if S > 0 {
+        return [dot::<S>(a, b), dot::<S>(a, c)];
+    }
+    let n = a.len();
+    let (a2, b2, c2) = (a.chunks_exact(2), b[..n].chunks_exact(2), c[..n].chunks_exact(2));
+    let tail = |x: &[f64]| -> f64 { a2.remainder().iter().zip(x).map(|(x, y)| x * y).sum() };
+    let tails = [tail(b2.remainder()), tail(c2.remainder())];
+    let (mut acc_b, mut acc_c) = ([0.0; 2], [0.0; 2]);
+    for ((x, y), z) in a2.zip(b2).zip(c2) {
+        acc_b[0] += x[0] * y[0];
+        acc_b[1] += x[1] * y[1];
+        acc_c[0] += x[0] * z[0];
+        acc_c[1] += x[1] * z[1];
+    }
+    [acc_b[0] + acc_b[1] + tails[0], acc_c[0] + acc_c[1] + tails[1]]
+}
+
+/// One pass over the ordered pairs (i, l): the collision matrix, the partial pressures, the tables
+/// of [`PairTables`], the local part of the diffusion source (into `source`, see [`diffusion_rhs`]),
+/// the T-derivative part of ∂p/∂n_j (into `dp`, see [`pressure_derivatives`]) and, given the rank-2
+/// form ∂χ_il/∂n_j = Σ_c F_c,il w_c,j, the weights Q_c = Σ_il q_il F_c,il (returned). With
+/// g_il = (1+α_il)σ_il^dχ_il and ε_il = μ_li(1+α_il) (α is symmetric): μ_li g_il = ε_il σ_il^dχ_il,
+/// μ_il g_il = ε_li σ_il^dχ_il.
 ///
 /// Mass-flux collision matrix, spec §8.1:
 /// ν_ij = (2B/d)[δ_ij Σ_k n_kχ_ikσ_ik^(d−1)μ_ki(1+α_ik)w_ik − n_iχ_ijσ_ij^(d−1)μ_ij(1+α_ij)w_ij]
@@ -202,94 +271,122 @@ fn dot<const S: usize>(a: &[f64], b: &[f64]) -> f64 {
 ///
 /// Partial pressures p_i = n_iT_i + 𝓑₂ Σ_j n_in_jχ_ijσ_ij^d μ_ij(1+α_ij) T_j = n_iT_i + Σ_j (C_ij/d) T_j
 /// (Σ_i p_i = p; spec §8.2).
-fn pair_pass<const S: usize>(p: &Pairs, th: &Thermal, nu: &mut Mat, pi: &mut [f64], tab: &mut PairTables) {
-    let s = sized::<S>(p.s);
-    let ss = s * s;
-    let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
-    let (chi, alpha, mu) = (&p.chi[..ss], &p.alpha[..ss], &p.mu[..ss]);
-    let (sigma_d, sigma_dm1, w) = (&p.sigma_d[..ss], &p.sigma_dm1[..ss], &th.w[..ss]);
-    let nu = &mut nu.as_mut_slice()[..ss];
-    let pi = &mut pi[..s];
-    let a_over_n = &mut tab.a_over_n[..ss];
-    let half_a = &mut tab.half_a[..ss];
-    let c_il = &mut tab.c_il[..ss];
-    let q = &mut tab.q[..ss];
-    let h = &mut tab.h[..s];
-    let col = &mut tab.col[..s];
-    let c_nu = 2.0 * p.c.b / p.c.d;
-    let b2 = p.c.b2;
-    col.fill(0.0);
-    for i in 0..s {
-        let (chi_i, alpha_i, mu_i) = (row(chi, i, s), row(alpha, i, s), row(mu, i, s));
-        let (sd_i, sdm1_i, w_i) = (row(sigma_d, i, s), row(sigma_dm1, i, s), row(w, i, s));
-        let nu_i = row_mut(nu, i, s);
-        let (an_i, ha_i, c_i, q_i) =
-            (row_mut(a_over_n, i, s), row_mut(half_a, i, s), row_mut(c_il, i, s), row_mut(q, i, s));
-        let (ni, ti) = (n[i], t_i[i]);
-        let (niti, b2ni, cni) = (ni * ti, b2 * ni, c_nu * ni);
-        let (mut diag, mut hi, mut pc) = (0.0, 0.0, 0.0);
-        for (l, mu_l) in mu.chunks_exact(s).enumerate() {
-            let (nl, tl) = (n[l], t_i[l]);
-            let (mu_il, mu_li) = (mu_i[l], mu_l[i]);
-            let one_alpha = 1.0 + alpha_i[l];
-            let gv = chi_i[l] * sdm1_i[l] * one_alpha * w_i[l];
-            diag += nl * gv * mu_li;
-            nu_i[l] = -cni * gv * mu_il;
-            let base = one_alpha * sd_i[l];
-            let base_li = base * mu_li;
-            let g_li = base_li * chi_i[l];
-            let g_il = base * chi_i[l] * mu_il;
-            let u = g_li * niti;
-            let ci = b2ni * nl * g_il;
-            let an = b2 * u + b2ni * g_il * tl;
-            an_i[l] = an;
-            ha_i[l] = 0.5 * an * nl;
-            c_i[l] = ci;
-            q_i[l] = base_li * niti * nl;
-            hi += g_li * nl;
-            col[l] += u;
-            pc += ci * tl;
-        }
-        nu_i[i] += c_nu * diag;
-        h[i] = hi;
-        pi[i] = niti + pc;
-    }
-}
-
-/// Density derivatives of the pressure at constant T (spec §3.3):
-/// ∂p/∂n_j = T + 𝓑₂ Σ_ab μ_ba(1+α_ab)σ_ab^d [∂χ_ab/∂n_j n_an_bT_a + χ_ab(δ_aj n_bT_a + n_aδ_bj T_a
-/// + n_an_b ∂T_a/∂n_j)],
-///
-/// evaluated as T + 𝓑₂ [Σ_ab q_ab ∂χ_ab/∂n_j + T_j h_j + col_j + Σ_a n_a h_a ∂T_a/∂n_j] with the
-/// tables of [`PairTables`].
-fn pressure_derivatives<const S: usize>(
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pair_pass<const S: usize>(
     p: &Pairs,
     th: &Thermal,
     der: &HcsDerivatives,
-    tab: &PairTables,
+    factors: Option<MomentFactors<'_>>,
+    nu: &mut Mat,
+    pi: &mut [f64],
+    dp: &mut [f64],
+    tab: &mut PairTables,
+    source: &mut Mat,
+) -> [f64; 2] {
+    let s = sized::<S>(p.s);
+    let ss = s * s;
+    let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
+    let (chi, eps) = (&p.chi[..ss], &p.eps[..ss]);
+    let (sigma_d, sigma_dm1, w) = (&p.sigma_d[..ss], &p.sigma_dm1[..ss], &th.w[..ss]);
+    let dt = &der.dt.as_slice()[..ss];
+    let nu = &mut nu.as_mut_slice()[..ss];
+    let source = &mut source.as_mut_slice()[..ss];
+    let (pi, dp) = (&mut pi[..s], &mut dp[..s]);
+    let (half_a, c_il) = (&mut tab.half_a[..ss], &mut tab.c[..ss]);
+    let f = factors.map(|f| [&f.dchi_dx[0][..ss], &f.dchi_dx[1][..ss]]);
+    let c_nu = 2.0 * p.c.b / p.c.d;
+    let b2 = p.c.b2;
+    dp.fill(0.0);
+    let mut q = [0.0; 2];
+    for i in 0..s {
+        let (chi_i, eps_i) = (row(chi, i, s), row(eps, i, s));
+        let (sd_i, sdm1_i, w_i) = (row(sigma_d, i, s), row(sigma_dm1, i, s), row(w, i, s));
+        let nu_i = row_mut(nu, i, s);
+        let (ha_i, c_i, src_i) = (row_mut(half_a, i, s), row_mut(c_il, i, s), row_mut(source, i, s));
+        let (ni, ti) = (n[i], t_i[i]);
+        let (niti, b2ni, cni) = (ni * ti, b2 * ni, c_nu * ni);
+        // h_i = Σ_l μ_li g_il n_l.
+        let (mut diag, mut hi, mut pc, mut q0, mut q1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let f_i = f.map(|[f0, f1]| [row(f0, i, s), row(f1, i, s)]);
+        for l in 0..s {
+            let (nl, tl) = (n[l], t_i[l]);
+            let (e_il, e_li) = (eps_i[l], eps[l * s + i]);
+            let gv = chi_i[l] * sdm1_i[l] * w_i[l];
+            diag += nl * e_il * gv;
+            nu_i[l] = -cni * e_li * gv;
+            let es = e_il * sd_i[l];
+            let g_li = es * chi_i[l];
+            let g_il = e_li * sd_i[l] * chi_i[l];
+            let u = niti * g_li;
+            let v = b2ni * tl * g_il;
+            let a_over_n = b2 * u + v;
+            src_i[l] = a_over_n;
+            ha_i[l] = 0.5 * a_over_n * nl;
+            c_i[l] = b2ni * nl * g_il;
+            pc += v * nl;
+            hi += g_li * nl;
+            // Σ_a μ_la g_al n_aT_a (the δ_bj term of ∂p/∂n_j).
+            dp[l] += u;
+            if let Some([f0_i, f1_i]) = f_i {
+                // q_il/(n_iT_i) = μ_li(1+α_il)σ_il^d n_l.
+                let k = es * nl;
+                q0 += k * f0_i[l];
+                q1 += k * f1_i[l];
+            }
+        }
+        nu_i[i] += c_nu * diag;
+        pi[i] = niti + pc;
+        c_i[i] += ni;
+        src_i[i] += ti;
+        q[0] += niti * q0;
+        q[1] += niti * q1;
+        // T_i h_i (the δ_aj term) and n_i h_i ∂T_i/∂n_j, over the contiguous row i of ∂T/∂n.
+        dp[i] += ti * hi;
+        axpy::<S>(dp, ni * hi, row(dt, i, s));
+    }
+    q
+}
+
+/// Density derivatives of the pressure at constant T (spec §3.3):
+/// ∂p/∂n_j = T + 𝓑₂ Σ_ab μ_ba(1+α_ab)σ_ab^d [∂χ_ab/∂n_j n_an_bT_a + χ_ab(δ_aj n_bT_a + n_aδ_bj T_a +
+/// n_an_b ∂T_a/∂n_j)] = T + 𝓑₂ [Σ_ab q_ab ∂χ_ab/∂n_j + T_j h_j + Σ_a μ_ja g_aj n_aT_a +
+/// Σ_a n_a h_a ∂T_a/∂n_j], with q_ab = μ_ba(1+α_ab)σ_ab^d n_aT_an_b, h_a = Σ_b μ_ba g_ab n_b and
+/// g_ab = (1+α_ab)σ_ab^dχ_ab.
+///
+/// `out` holds on entry the last three terms (from [`pair_pass`]). With the rank-2 form
+/// ∂χ_ab/∂n_j = Σ_c F_c,ab w_c,j the first sum is Σ_c Q_c w_c,j, Q_c = Σ_ab q_ab F_c,ab (O(s²);
+/// `moments` = the factors with Q from [`pair_pass`]); otherwise it is summed over the table (O(s³)).
+#[inline(always)]
+fn pressure_derivatives<const S: usize>(
+    p: &Pairs,
+    th: &Thermal,
+    moments: Option<(MomentFactors<'_>, [f64; 2])>,
     out: &mut [f64],
 ) {
     let s = sized::<S>(p.s);
-    let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
-    let (q, h, col) = (&tab.q[..s * s], &tab.h[..s], &tab.col[..s]);
-    let dt = &der.dt.as_slice()[..s * s];
     let out = &mut out[..s];
-    // Σ_a n_a h_a ∂T_a/∂n_j over contiguous rows of ∂T/∂n.
-    for j in 0..s {
-        out[j] = t_i[j] * h[j] + col[j];
-    }
-    for ((dt_a, &na), &ha) in dt.chunks_exact(s).zip(n).zip(h) {
-        let w = na * ha;
-        for (o, &x) in out.iter_mut().zip(dt_a) {
-            *o += w * x;
+    let (t, b2) = (p.temperature, p.c.b2);
+    match moments {
+        Some((f, [q0, q1])) => {
+            let (w0, w1) = (&f.weight[0][..s], &f.weight[1][..s]);
+            for j in 0..s {
+                out[j] = t + b2 * (out[j] + q0 * w0[j] + q1 * w1[j]);
+            }
         }
-    }
-    for (j, o) in out.iter_mut().enumerate() {
-        let mut sum = 0.0;
-        for (a, q_a) in q.chunks_exact(s).enumerate() {
-            sum += dot::<S>(q_a, p.contact.dchi_row(j, a));
+        None => {
+            let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
+            let (eps, sigma_d) = (&p.eps[..s * s], &p.sigma_d[..s * s]);
+            for (j, o) in out.iter_mut().enumerate() {
+                let mut sum = 0.0;
+                for a in 0..s {
+                    let (e_a, sd_a, dchi_a) = (row(eps, a, s), row(sigma_d, a, s), p.contact.dchi_row(j, a));
+                    let q_a: f64 = (0..s).map(|b| e_a[b] * sd_a[b] * n[b] * dchi_a[b]).sum();
+                    sum += n[a] * t_i[a] * q_a;
+                }
+                *o = t + b2 * (*o + sum);
+            }
         }
-        *o = p.temperature + p.c.b2 * (*o + sum);
     }
 }
 
@@ -302,47 +399,52 @@ fn pressure_derivatives<const S: usize>(
 /// A_il = d𝓑₂ n_in_l(1+α_il)σ_il^dχ_il(μ_li T_i + μ_il T_l), C_il = d𝓑₂ n_in_l μ_il(1+α_il)σ_il^dχ_il,
 /// so that −M̃_ij/d = δ_ijT_i + n_i ∂T_i/∂n_j − (ρ_i/ρ)∂p/∂n_j + A_ij/(d n_j) + Σ_l (½A_il G_ilj
 /// + C_il ∂T_l/∂n_j)/d.
+///
+/// On entry `out` holds the local part δ_ijT_i + A_ij/(d n_j) (from [`pair_pass`]); n_i ∂T_i/∂n_j
+/// enters the product with ∂T/∂n through the diagonal of `tab.c`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn diffusion_rhs<const S: usize>(
     p: &Pairs,
-    th: &Thermal,
     der: &HcsDerivatives,
     dp: &[f64],
     nonuniform: &Nonuniform,
-    tab: &PairTables,
+    tab: &mut PairTables,
     thermal_diffusion: &[f64],
     rho: f64,
-    scratch: &mut [f64],
     out: &mut Mat,
 ) {
     let s = sized::<S>(p.s);
     let ss = s * s;
-    let (m, n, t_i) = (&p.m[..s], &p.n[..s], &th.t_i[..s]);
+    let (m, n) = (&p.m[..s], &p.n[..s]);
     let (dp, dzeta0, d_t) = (&dp[..s], &der.dzeta0[..s], &thermal_diffusion[..s]);
     let dt = &der.dt.as_slice()[..ss];
-    let (a_over_n, half_a, c_il) = (&tab.a_over_n[..ss], &tab.half_a[..ss], &tab.c_il[..ss]);
+    let (half_a, c_il) = (&tab.half_a[..ss], &tab.c[..ss]);
+    let (w, z) = (&mut tab.w[..s], &mut tab.z[..s]);
     let out = &mut out.as_mut_slice()[..ss];
     // ρ/m_j and (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j.
-    let (w, z) = scratch[..2 * s].split_at_mut(s);
     for j in 0..s {
         w[j] = rho / m[j];
         z[j] = rho * w[j] * dzeta0[j];
     }
     for i in 0..s {
         let out_i = row_mut(out, i, s);
-        // Σ_l C_il ∂T_l/∂n_j / d over contiguous rows of ∂T/∂n.
-        out_i.fill(0.0);
-        for (&c, dt_l) in row(c_il, i, s).iter().zip(dt.chunks_exact(s)) {
-            for (o, &x) in out_i.iter_mut().zip(dt_l) {
-                *o += c * x;
-            }
+        // Σ_l (C_il/d + δ_il n_i) ∂T_l/∂n_j over contiguous rows of ∂T/∂n.
+        add_combination::<S>(out_i, row(c_il, i, s), dt);
+        let (x_i, d_ti, half_a_i) = (m[i] * n[i] / rho, d_t[i], row(half_a, i, s));
+        // B_ij from −M̃_ij/d with Σ_l ½A_il G_ilj/d = `g`, two j per pass over the row of A (an
+        // odd s ends with one).
+        let finish = |o: &mut f64, j: usize, g: f64| *o = z[j] * d_ti + w[j] * (*o - x_i * dp[j] + g);
+        let g_row = |j: usize| nonuniform.gradient_row(j, i);
+        let mut j = 0;
+        while j + 1 < s {
+            let [g0, g1] = dot2::<S>(half_a_i, g_row(j), g_row(j + 1));
+            finish(&mut out_i[j], j, g0);
+            finish(&mut out_i[j + 1], j + 1, g1);
+            j += 2;
         }
-        let (ni, x_i, d_ti) = (n[i], m[i] * n[i] / rho, d_t[i]);
-        let (half_a_i, a_i, dt_i) = (row(half_a, i, s), row(a_over_n, i, s), row(dt, i, s));
-        for j in 0..s {
-            let gradient = dot::<S>(half_a_i, nonuniform.gradient_row(j, i));
-            let minus_m = ni * dt_i[j] - x_i * dp[j] + a_i[j] + gradient + out_i[j];
-            out_i[j] = z[j] * d_ti + w[j] * minus_m;
+        if j < s {
+            finish(&mut out_i[j], j, dot::<S>(half_a_i, g_row(j)));
         }
-        out_i[i] += w[i] * t_i[i];
     }
 }

@@ -11,23 +11,24 @@ pub fn pressure(p: &Pairs, th: &Thermal) -> f64 {
     crate::with_size!(p.s, S => pressure_sized::<S>(p, th))
 }
 
-/// [`pressure`] for s = S known at compile time (S = 0: any s).
+/// [`pressure`] for s = S known at compile time (S = 0: any s), with μ_ji(1+α_ij) = ε_ij.
 fn pressure_sized<const S: usize>(p: &Pairs, th: &Thermal) -> f64 {
     let s = sized::<S>(p.s);
     let ss = s * s;
     let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
-    let (mu, alpha, sigma_d, chi) = (&p.mu[..ss], &p.alpha[..ss], &p.sigma_d[..ss], &p.chi[..ss]);
-    let mut pc = 0.0;
+    let (eps, sigma_d, chi) = (&p.eps[..ss], &p.sigma_d[..ss], &p.chi[..ss]);
+    let (mut pc, mut n_total) = (0.0, 0.0);
     for i in 0..s {
         let r = i * s..(i + 1) * s;
-        let (alpha_i, sd_i, chi_i) = (&alpha[r.clone()], &sigma_d[r.clone()], &chi[r]);
+        let (eps_i, sd_i, chi_i) = (&eps[r.clone()], &sigma_d[r.clone()], &chi[r]);
         let mut row = 0.0;
-        for (j, mu_j) in mu.chunks_exact(s).enumerate() {
-            row += mu_j[i] * (1.0 + alpha_i[j]) * sd_i[j] * chi_i[j] * n[j];
+        for j in 0..s {
+            row += eps_i[j] * sd_i[j] * chi_i[j] * n[j];
         }
         pc += row * n[i] * t_i[i];
+        n_total += n[i];
     }
-    n.iter().sum::<f64>() * p.temperature + p.c.b2 * pc
+    n_total * p.temperature + p.c.b2 * pc
 }
 
 /// Bulk viscosity, seed Eq. (f.21) with Maxwellian f_i⁽⁰⁾ (⟨g⟩ = G_d w_ij), spec §5:
@@ -36,21 +37,20 @@ pub fn bulk_viscosity(p: &Pairs, th: &Thermal) -> f64 {
     crate::with_size!(p.s, S => bulk_viscosity_sized::<S>(p, th))
 }
 
-/// [`bulk_viscosity`] for s = S known at compile time (S = 0: any s).
+/// [`bulk_viscosity`] for s = S known at compile time (S = 0: any s), with μ_ji(1+α_ij) = ε_ij.
 fn bulk_viscosity_sized<const S: usize>(p: &Pairs, th: &Thermal) -> f64 {
     let s = sized::<S>(p.s);
     let ss = s * s;
     let (m, n) = (&p.m[..s], &p.n[..s]);
-    let (mu, alpha, chi) = (&p.mu[..ss], &p.alpha[..ss], &p.chi[..ss]);
-    let (sigma_d, sigma, w) = (&p.sigma_d[..ss], &p.sigma[..ss], &th.w[..ss]);
+    let (eps, chi, sigma_d, sigma, w) = (&p.eps[..ss], &p.chi[..ss], &p.sigma_d[..ss], &p.sigma[..ss], &th.w[..ss]);
     let mut sum = 0.0;
     for i in 0..s {
         let r = i * s..(i + 1) * s;
-        let (alpha_i, chi_i, sd_i) = (&alpha[r.clone()], &chi[r.clone()], &sigma_d[r.clone()]);
+        let (eps_i, chi_i, sd_i) = (&eps[r.clone()], &chi[r.clone()], &sigma_d[r.clone()]);
         let (sigma_i, w_i) = (&sigma[r.clone()], &w[r]);
         let mut row = 0.0;
-        for (j, mu_j) in mu.chunks_exact(s).enumerate() {
-            row += mu_j[i] * (1.0 + alpha_i[j]) * chi_i[j] * sd_i[j] * sigma_i[j] * n[j] * w_i[j];
+        for j in 0..s {
+            row += eps_i[j] * chi_i[j] * sd_i[j] * sigma_i[j] * n[j] * w_i[j];
         }
         sum += row * m[i] * n[i];
     }
@@ -68,7 +68,8 @@ pub struct ShearViscosity {
     pub kinetic: f64,
     /// Collisional-transfer part η^c (seed Eq. f.20).
     pub collisional: f64,
-    /// v_j = Σ_i μ_ij(1+α_ij)χ_ij n_i σ_ij^d, the weights of η_j^k in η^c.
+    /// v_j = Σ_i μ_ij(1+α_ij)χ_ij n_i σ_ij^d, the weights of η_j^k in η^c (the first s), then 2s
+    /// working rows of [`shear_system`].
     weights: Vec<f64>,
     lu: Lu,
 }
@@ -81,7 +82,7 @@ impl ShearViscosity {
             kinetic_partial: Mat::zeros(s, 1),
             kinetic: 0.0,
             collisional: 0.0,
-            weights: vec![0.0; s],
+            weights: vec![0.0; 3 * s],
             lu: Lu::new(s),
         }
     }
@@ -96,12 +97,13 @@ impl ShearViscosity {
     /// [`ShearViscosity::update`] for s = S known at compile time (S = 0: any s).
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64, kappa: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        shear_system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.kinetic_partial, &mut self.weights);
+        let (v, rows) = self.weights[..3 * s].split_at_mut(s);
+        shear_system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.kinetic_partial, v, rows);
         self.lu.factor("shear viscosity (η_i^k)")?;
         self.lu.solve(&mut self.kinetic_partial, "shear viscosity (η_i^k)")?;
         let d = p.c.d;
         let eta = &self.kinetic_partial.as_slice()[..s];
-        let coll: f64 = self.weights[..s].iter().zip(eta).map(|(v, e)| v * e).sum();
+        let coll: f64 = v.iter().zip(eta).map(|(v, e)| v * e).sum();
         self.kinetic = eta.iter().sum();
         self.collisional = 2.0 * p.c.b2 / (d + 2.0) * coll + d / (d + 2.0) * kappa;
         self.total = self.kinetic + self.collisional;
@@ -117,7 +119,18 @@ impl ShearViscosity {
 ///      − (4B/(d(d+2))) n_iχ_ijσ_ij^(d−1) (m_i/m_j)(s_i/w_ij) ε_ij [3ε_ij(1+t_ij) − 2].
 ///
 /// Source r_i^η = n_iT_i − (√π B/(d(d+2))) Σ_j n_in_jχ_ijσ_ij^d T_i ε_ij [4 − 3ε_ij(1+t_ij)].
-fn shear_system<const S: usize>(p: &Pairs, th: &Thermal, zeta0: f64, tau: &mut Mat, r: &mut Mat, weights: &mut [f64]) {
+///
+/// One row i at a time: the pair terms over j are written elementwise (into τ, v and the working
+/// rows `rows`, 2s) so that the pass over j vectorises, and the row sums are taken afterwards.
+fn shear_system<const S: usize>(
+    p: &Pairs,
+    th: &Thermal,
+    zeta0: f64,
+    tau: &mut Mat,
+    r: &mut Mat,
+    weights: &mut [f64],
+    rows: &mut [f64],
+) {
     let s = sized::<S>(p.s);
     let ss = s * s;
     let d = p.c.d;
@@ -131,6 +144,7 @@ fn shear_system<const S: usize>(p: &Pairs, th: &Thermal, zeta0: f64, tau: &mut M
     let tau = &mut tau.as_mut_slice()[..ss];
     let src = &mut r.as_mut_slice()[..s];
     let weights = &mut weights[..s];
+    let (diag, coll) = rows[..2 * s].split_at_mut(s);
     weights.fill(0.0);
     for i in 0..s {
         let r = i * s..(i + 1) * s;
@@ -138,21 +152,20 @@ fn shear_system<const S: usize>(p: &Pairs, th: &Thermal, zeta0: f64, tau: &mut M
         let (eps_i, mu_i, alpha_i, t_row, w_i) =
             (&eps[r.clone()], &mu[r.clone()], &alpha[r.clone()], &t[r.clone()], &w[r.clone()]);
         let tau_i = &mut tau[r];
-        let (ni, mi) = (n[i], m[i]);
+        let ni = n[i];
         let ci = c * s_i[i];
-        let cm = -ci * ni * mi;
-        let (mut diag, mut coll) = (0.0, 0.0);
+        let cm = -ci * ni * m[i];
         for j in 0..s {
             let (e, tij) = (eps_i[j], t_row[j]);
             let x3 = 3.0 * e * (1.0 + tij);
             let g = chi_i[j] * sdm1_i[j] * e / w_i[j];
-            diag += n[j] * g * (k_t * tij + k_diag - x3);
+            diag[j] = n[j] * g * (k_t * tij + k_diag - x3);
             tau_i[j] = cm * g / m[j] * (x3 - 2.0);
             let cs = chi_i[j] * sd_i[j];
-            coll += n[j] * cs * e * (4.0 - x3);
+            coll[j] = n[j] * cs * e * (4.0 - x3);
             weights[j] += mu_i[j] * (1.0 + alpha_i[j]) * cs * ni;
         }
-        tau_i[i] += ci * diag - 0.5 * zeta0;
-        src[i] = ni * t_i[i] * (1.0 - c_r * coll);
+        tau_i[i] += ci * diag.iter().sum::<f64>() - 0.5 * zeta0;
+        src[i] = ni * t_i[i] * (1.0 - c_r * coll.iter().sum::<f64>());
     }
 }
