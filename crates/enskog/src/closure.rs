@@ -97,6 +97,21 @@ impl Workspace {
         warm_start: Option<&[f64]>,
     ) -> Result<(), Error> {
         self.pairs.update(&self.density, temperature);
+        self.compute_from_pairs(options, warm_start)
+    }
+
+    /// Evaluates every output from the pair table already in `self.pairs` (after
+    /// [`Pairs::update`](crate::pair::Pairs::update)), with the finiteness guard. This is the hook
+    /// for contact values set by the caller, e.g. a user-supplied [`crate::ContactValue`] model
+    /// loaded with [`ContactValues::update_dual`](crate::contact::ContactValues::update_dual): the
+    /// modules then use the general O(s³) contractions instead of the built-in models' moment form.
+    pub fn evaluate_from_pairs(&mut self, options: &SolverOptions, warm_start: Option<&[f64]>) -> Result<(), Error> {
+        self.compute_from_pairs(options, warm_start)?;
+        self.check_finite()
+    }
+
+    /// [`Workspace::evaluate_from_pairs`] without the finiteness guard.
+    fn compute_from_pairs(&mut self, options: &SolverOptions, warm_start: Option<&[f64]>) -> Result<(), Error> {
         let (p, th) = (&self.pairs, &mut self.thermal);
         self.hcs.solve(p, th, options, warm_start)?;
         let th = &self.thermal;
