@@ -13,7 +13,7 @@ use crate::pair::{Pairs, Thermal};
 use crate::transport::cooling::ZetaU;
 use crate::transport::heat::HeatFlux;
 use crate::transport::mass::MassFlux;
-use crate::transport::momentum::{ShearViscosity, bulk_viscosity, pressure};
+use crate::transport::momentum::{ShearViscosity, bulk_viscosity};
 
 /// Buffers and results of the closure for one mixture.
 #[derive(Debug, Clone)]
@@ -116,13 +116,15 @@ impl Workspace {
         self.hcs.solve(p, th, options, warm_start)?;
         let th = &self.thermal;
         let zeta0 = self.hcs.hcs.zeta0;
-        self.pressure = pressure(p, th);
         self.bulk_viscosity = bulk_viscosity(p, th);
         self.shear.update(p, th, zeta0, self.bulk_viscosity)?;
         self.zeta_u.update(p, th, zeta0)?;
         self.derivatives.update(p, th, zeta0)?;
         self.nonuniform.update(p)?;
         self.mass.update(p, th, zeta0, &self.derivatives, &self.nonuniform)?;
+        // p = Σ_i p_i (spec §8.2), the partial pressures the mass flux has just evaluated; the same
+        // value as transport::momentum::pressure up to rounding.
+        self.pressure = self.mass.partial_pressure.iter().sum();
         self.heat.update(p, th, zeta0, &self.mass, &self.derivatives, &self.nonuniform)
     }
 
