@@ -5,17 +5,27 @@
 //! t_ij is scale-free), so the s − 1 equations ζ_k = ζ_r (r = the most abundant species) fix the
 //! ratios only; the normalisation Σ x_i γ_i = 1 is applied at the end. The unknowns are
 //! u_k = ln(γ_k/γ_r), which keeps every temperature positive; the iterate is held as the ratios
-//! e^{u_k} and updated multiplicatively, so that no exp/ln is taken per evaluation. Each evaluation is
-//! one fused pass over the pairs for the rates, the residual scales and the Jacobian, in kernels
-//! specialised on s (`with_size!`). Methods, in order:
-//! 1. damped Newton with the exact Jacobian (backtracking on the scaled residual, steps ≤ 2 in u; the
-//!    final polishing step reuses the last factorisation);
+//! e^{u_k} and updated multiplicatively, so that no exp/ln is taken per evaluation. Everything in
+//! the rates that does not depend on the temperatures (σ, n, χ, ε) is folded once per state into three
+//! coefficients per pair ([`RateCoef`]); an evaluation is then one pass over the pairs for the rates,
+//! the residual scales and (when the next Newton step needs it) the Jacobian, in kernels specialised
+//! on s (`with_size!`). For s = 2 the problem has one unknown and is solved in scalars ([`Binary`]),
+//! without any matrix. Methods, in order:
+//! 1. damped Newton with the exact Jacobian (backtracking on the scaled residual, steps ≤ 2 in u). It
+//!    stops at the first iterate within tolerance once the linear model predicts that the next step
+//!    would move u by less than [`SETTLED_STEP`]; otherwise one polishing step follows (for s > 2 with
+//!    the last factorisation), kept only if it reduces the residual;
 //! 2. for s = 2, bracketing (sign change of ζ_1 − ζ_2 in ln(T_2/T_1) is guaranteed, regula falsi);
 //! 3. for any s, continuation in α from the elastic state (γ_i = 1 at α = 1), Newton at each step.
 //!
 //! Tolerance: every residual ζ_k − ζ_r is measured against the size of the terms that make up ζ_k
 //! (at least the collision frequency ν_k = (2B/d) Σ_j n_j χ_kj σ_kj^(d−1) w_kj of the species
-//! involved) — relative, unit-free, and above round-off even for extreme mass or size ratios.
+//! involved) — relative, unit-free, and above round-off even for extreme mass or size ratios. The
+//! reported residual is always that of an evaluation at the returned temperatures.
+//!
+//! Density derivatives ([`HcsDerivatives`]): the implicit-function theorem on the same equations,
+//! reduced with the homogeneity of the rates to the (s − 1) × (s − 1) Newton matrix (a scalar for
+//! s = 2), with ∂χ_ij/∂n_k through the two-moment form of the contact values (O(s²) instead of O(s³)).
 
 use crate::error::Error;
 use crate::linalg::{Lu, Mat, sized};
@@ -95,91 +105,92 @@ impl Hcs {
     }
 }
 
-/// One ordered pair (i, j) of the partial cooling rates: ζ_ij, the scale of its terms, its exact
-/// log-derivatives, and Z_ij = ζ_ij/(n_j χ_ij).
-#[derive(Debug, Clone, Copy)]
-struct PairRate {
-    zeta: f64,
-    scale: f64,
-    d_i: f64,
-    d_j: f64,
-    z: f64,
+/// The per-state coefficients of one ordered pair (i, j) of the partial cooling rates (spec §3.1):
+/// with c_ij = (2B/d) σ_ij^(d−1) n_j χ_ij,
+/// ζ_ij = c ε_ij w_ij [2 − ε_ij(1 + t_ij)] = w (P − Q t), and the scale of its terms (collision
+/// frequency c w and the two parts of ζ_ij) c w [1 + ε(2 + ε(1 + t))] = w (R + Q t), where
+/// P = c ε(2 − ε), Q = c ε², R = c (1 + ε)². The scale is what the residual is measured against, so
+/// that it sits above its own round-off floor even when t_ij is extreme.
+#[derive(Debug, Clone, Copy, Default)]
+struct RateCoef {
+    p: f64,
+    q: f64,
+    r: f64,
 }
 
-/// ζ_ij = (2B/d) n_j χ_ij σ_ij^(d−1) ε_ij w_ij [2 − ε_ij(1 + t_ij)] (spec §3.1), the scale
-/// c w_ij [1 + ε_ij(2 + ε_ij(1+t_ij))] of its terms (c = (2B/d) n_j χ_ij σ_ij^(d−1); at least the collision
-/// frequency c w_ij) used to measure residuals, and the exact log-derivatives
-/// (∂ζ_ij/∂ln T_i, ∂ζ_ij/∂ln T_j) = cε[(s_i/w)h + wεt, (s_j/w)h − wεt], h = 2 − ε(1+t) (spec §3.3).
-/// Arguments: `c0` = (2B/d) σ_ij^(d−1), `nchi` = n_j χ_ij, w = w_ij and its inverse, t = t_ij = s_j/s_i.
-#[inline(always)]
-fn zeta_pair(c0: f64, nchi: f64, eps: f64, w: f64, inv_w: f64, s_i: f64, s_j: f64, t: f64) -> PairRate {
-    let h = 2.0 - eps * (1.0 + t);
-    let c = c0 * nchi;
-    let ce = c * eps;
-    let wet = w * eps * t;
-    let z = c0 * eps * w * h;
-    // The scale is the size of the terms summed (collision frequency c·w and the two parts of ζ_ij),
-    // so that the residual is measured against its own round-off floor even when t_ij is extreme.
-    PairRate {
-        zeta: nchi * z,
-        scale: c * w * (1.0 + eps * (2.0 + eps * (1.0 + t))),
-        d_i: ce * (s_i * inv_w * h + wet),
-        d_j: ce * (s_j * inv_w * h - wet),
-        z,
+impl RateCoef {
+    /// From `k` = 2B/d, σ_ij^(d−1), n_j χ_ij and ε_ij.
+    #[inline(always)]
+    fn new(k: f64, sigma_dm1: f64, nchi: f64, eps: f64) -> Self {
+        let c = k * sigma_dm1 * nchi;
+        let ce = c * eps;
+        let e1 = 1.0 + eps;
+        Self { p: ce * (2.0 - eps), q: ce * eps, r: c * e1 * e1 }
+    }
+
+    /// (ζ_ij, scale of ζ_ij, wQt) at w = w_ij and t = t_ij; wQt is the part of the Jacobian carried
+    /// by t_ij (see [`rates_kernel`]).
+    #[inline(always)]
+    fn terms(self, w: f64, t: f64) -> (f64, f64, f64) {
+        let wqt = w * self.q * t;
+        (w * self.p - wqt, w * self.r + wqt, wqt)
     }
 }
 
-/// Partial cooling rates ζ_i = Σ_j ζ_ij (spec §3.1) at s_i = T_i/m_i and w_ij = √(2(s_i + s_j))
-/// (row-major), the scales ν_i = Σ_j (scale of ζ_ij) of [`zeta_pair`], and optionally the exact
-/// Jacobian ∂ζ_i/∂ln T_l (row-major) and the pair table Z_ij = ζ_ij/(n_j χ_ij), in one pass over pairs.
+/// [`RateCoef`] of every ordered pair (row-major), once per state.
 #[inline(always)]
-fn pair_rates<const S: usize>(
-    p: &Pairs,
+fn rate_coefficients<const S: usize>(p: &Pairs, coef: &mut [RateCoef]) {
+    let s = sized::<S>(p.s);
+    let k = 2.0 * p.c.b / p.c.d;
+    let n = &p.n[..s];
+    for i in 0..s {
+        let range = i * s..(i + 1) * s;
+        let (chi, sigma_dm1, eps) = (&p.chi[range.clone()], &p.sigma_dm1[range.clone()], &p.eps[range.clone()]);
+        for (j, c) in coef[range].iter_mut().enumerate() {
+            *c = RateCoef::new(k, sigma_dm1[j], n[j] * chi[j], eps[j]);
+        }
+    }
+}
+
+/// Partial cooling rates ζ_i = Σ_j ζ_ij (spec §3.1) at s_i = T_i/m_i (`u_i` = 1/s_i), with
+/// w_ij = √(2(s_i + s_j)) and t_ij = s_j/s_i, and the scales ν_i = Σ_j (scale of ζ_ij) of [`RateCoef`];
+/// with `JAC` also the exact Jacobian ∂ζ_i/∂ln T_l (row-major), in the same pass: since
+/// ∂w/∂ln T_i = s_i/w, ∂t/∂ln T_i = −t and ∂t/∂ln T_j = t (spec §3.3),
+/// ∂ζ_ij/∂ln T_i = ζ_ij s_i/w² + wQt and ∂ζ_ij/∂ln T_j = ζ_ij s_j/w² − wQt, with 1/w² = 1/(2(s_i + s_j)).
+#[inline(always)]
+fn rates_kernel<const S: usize, const JAC: bool>(
+    s: usize,
+    coef: &[RateCoef],
     s_i: &[f64],
-    w: &[f64],
+    u: &[f64],
     zeta: &mut [f64],
     nu: &mut [f64],
-    mut jac: Option<&mut [f64]>,
-    mut z: Option<&mut [f64]>,
+    jac: &mut [f64],
 ) {
-    let s = sized::<S>(p.s);
-    let (s_i, w, zeta, nu) = (&s_i[..s], &w[..s * s], &mut zeta[..s], &mut nu[..s]);
-    let (n, chi, sigma_dm1, eps) = (&p.n[..s], &p.chi[..s * s], &p.sigma_dm1[..s * s], &p.eps[..s * s]);
-    let k = 2.0 * p.c.b / p.c.d;
+    let s = sized::<S>(s);
+    let (s_i, u, zeta, nu, coef) = (&s_i[..s], &u[..s], &mut zeta[..s], &mut nu[..s], &coef[..s * s]);
     for i in 0..s {
+        let (si, ui) = (s_i[i], u[i]);
+        let coef_i = &coef[i * s..(i + 1) * s];
+        let jac_i: &mut [f64] = if JAC { &mut jac[i * s..(i + 1) * s] } else { &mut [] };
         let (mut zeta_i, mut nu_i, mut d_ii) = (0.0, 0.0, 0.0);
         for j in 0..s {
-            let ij = i * s + j;
-            let w = w[ij];
-            let pr = zeta_pair(k * sigma_dm1[ij], n[j] * chi[ij], eps[ij], w, 1.0 / w, s_i[i], s_i[j], s_i[j] / s_i[i]);
-            zeta_i += pr.zeta;
-            nu_i += pr.scale;
-            d_ii += pr.d_i;
-            if let Some(jm) = jac.as_deref_mut() {
-                jm[..s * s][ij] = pr.d_j;
-            }
-            if let Some(zt) = z.as_deref_mut() {
-                zt[..s * s][ij] = pr.z;
+            let sj = s_i[j];
+            let sum = si + sj;
+            let w = (2.0 * sum).sqrt();
+            let (z, scale, wqt) = coef_i[j].terms(w, sj * ui);
+            zeta_i += z;
+            nu_i += scale;
+            if JAC {
+                let a = z * (0.5 / sum);
+                d_ii += a * si + wqt;
+                jac_i[j] = a * sj - wqt;
             }
         }
         zeta[i] = zeta_i;
         nu[i] = nu_i;
-        if let Some(jm) = jac.as_deref_mut() {
-            jm[..s * s][i * s + i] += d_ii;
-        }
-    }
-}
-
-/// w_ij = √(2(s_i + s_j)) (row-major), once per unordered pair.
-#[inline(always)]
-fn thermal_speeds<const S: usize>(s: usize, s_i: &[f64], w: &mut [f64]) {
-    let s = sized::<S>(s);
-    let (s_i, w) = (&s_i[..s], &mut w[..s * s]);
-    for i in 0..s {
-        for j in i..s {
-            let v = (2.0 * (s_i[i] + s_i[j])).sqrt();
-            w[i * s + j] = v;
-            w[j * s + i] = v;
+        if JAC {
+            jac_i[i] += d_ii;
         }
     }
 }
@@ -188,10 +199,11 @@ fn thermal_speeds<const S: usize>(s: usize, s_i: &[f64], w: &mut [f64]) {
 /// (at least the collision frequencies) against which the solver measures residuals.
 pub fn partial_cooling_rates(p: &Pairs, t_i: &[f64], zeta: &mut [f64], nu: &mut [f64]) {
     let s_i: Vec<f64> = t_i.iter().zip(&p.m).map(|(t, m)| t / m).collect();
-    let mut w = vec![0.0; p.s * p.s];
+    let u: Vec<f64> = s_i.iter().map(|x| 1.0 / x).collect();
+    let mut coef = vec![RateCoef::default(); p.s * p.s];
     crate::with_size!(p.s, S => {
-        thermal_speeds::<S>(p.s, &s_i, &mut w);
-        pair_rates::<S>(p, &s_i, &w, zeta, nu, None, None)
+        rate_coefficients::<S>(p, &mut coef);
+        rates_kernel::<S, false>(p.s, &coef, &s_i, &u, zeta, nu, &mut [])
     });
 }
 
@@ -203,20 +215,26 @@ pub fn cooling_rate(p: &Pairs, th: &Thermal) -> f64 {
     crate::with_size!(p.s, S => cooling_rate_sized::<S>(p, th))
 }
 
+/// [`cooling_rate`] over unordered pairs: everything but χ_ij is symmetric in ij (α_ij = α_ji), so
+/// each pair i < j enters once with χ_ij + χ_ji.
 fn cooling_rate_sized<const S: usize>(p: &Pairs, th: &Thermal) -> f64 {
     let s = sized::<S>(p.s);
     let (m, n) = (&p.m[..s], &p.n[..s]);
     let (alpha, mu, chi, sigma_dm1, w) =
         (&p.alpha[..s * s], &p.mu[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s], &th.w[..s * s]);
+    // (1−α_ij²) μ_ji σ_ij^(d−1) n_j w_ij³ (m_ij^red = m_i μ_ji)
+    let pair = |ij: usize, ji: usize, j: usize| {
+        (1.0 - alpha[ij] * alpha[ij]) * mu[ji] * sigma_dm1[ij] * n[j] * (w[ij] * w[ij] * w[ij])
+    };
     let mut sum = 0.0;
     for i in 0..s {
-        for j in 0..s {
-            let ij = i * s + j;
-            // m_ij^red = m_i μ_ji
-            let m_red = m[i] * mu[j * s + i];
-            sum +=
-                (1.0 - alpha[ij] * alpha[ij]) * m_red * chi[ij] * sigma_dm1[ij] * n[i] * n[j] * w[ij] * w[ij] * w[ij];
+        let ii = i * s + i;
+        let mut row = pair(ii, ii, i) * chi[ii];
+        for j in i + 1..s {
+            let (ij, ji) = (i * s + j, j * s + i);
+            row += pair(ij, ji, j) * (chi[ij] + chi[ji]);
         }
+        sum += m[i] * n[i] * row;
     }
     p.c.b / (2.0 * p.c.d * n.iter().sum::<f64>() * p.temperature) * sum
 }
@@ -237,27 +255,75 @@ fn exp_step(x: f64) -> f64 {
     }
 }
 
-/// Rates and Jacobian at one point of the solver.
+/// A converged iterate is final when the linear model predicts that the next Newton step would move
+/// every u_k = ln(γ_k/γ_r) by less than this (the step size times the ratio of the last two residuals),
+/// i.e. when a polishing step would change the γ_i by less than this relative amount.
+pub const SETTLED_STEP: f64 = 1e-13;
+
+/// The reduced matrix M_ab = J_kl − J_rl (k = a, l = b shifted past r) of a row-major s × s matrix J,
+/// into the row-major (s − 1) × (s − 1) `out`: the equations ζ_k − ζ_r = 0 in the unknowns u_l, l ≠ r.
+#[inline(always)]
+fn reduced_matrix<const S: usize>(s: usize, jac: &[f64], r: usize, out: &mut [f64]) {
+    let s = sized::<S>(s);
+    let m = s - 1;
+    let (jac, out) = (&jac[..s * s], &mut out[..m * m]);
+    let jac_r = &jac[r * s..(r + 1) * s];
+    for a in 0..m {
+        let k = a + usize::from(a >= r);
+        let (jac_k, row) = (&jac[k * s..(k + 1) * s], &mut out[a * m..(a + 1) * m]);
+        for b in 0..m {
+            let l = b + usize::from(b >= r);
+            row[b] = jac_k[l] - jac_r[l];
+        }
+    }
+}
+
+/// Rates (and Jacobian) at one point of the solver for s > 2, with the per-state coefficients.
 #[derive(Debug, Clone)]
 struct Rates {
+    coef: Vec<RateCoef>,
+    /// T/m_k, so that s_k = g_k T/m_k.
+    tm: Vec<f64>,
     s_i: Vec<f64>,
-    w: Vec<f64>,
+    /// 1/s_k.
+    u: Vec<f64>,
     zeta: Vec<f64>,
     nu: Vec<f64>,
     jac: Mat,
 }
 
 impl Rates {
-    /// Evaluates at ratios g (T_i = T g_i, g_i = e^{u_i}), Jacobian included; returns (Σ_k f_k²,
-    /// max_k |f_k|) with the scaled residuals f_k = (ζ_k − ζ_r)/max(ν_k, ν_r), k ≠ r.
-    fn eval<const S: usize>(&mut self, p: &Pairs, r: usize, g: &[f64]) -> (f64, f64) {
-        let s = sized::<S>(p.s);
-        let (g, m, s_i) = (&g[..s], &p.m[..s], &mut self.s_i[..s]);
-        for k in 0..s {
-            s_i[k] = p.temperature * g[k] / m[k];
+    fn new(s: usize) -> Self {
+        Self {
+            coef: vec![RateCoef::default(); s * s],
+            tm: vec![0.0; s],
+            s_i: vec![0.0; s],
+            u: vec![0.0; s],
+            zeta: vec![0.0; s],
+            nu: vec![0.0; s],
+            jac: Mat::zeros(s, s),
         }
-        thermal_speeds::<S>(s, s_i, &mut self.w);
-        pair_rates::<S>(p, s_i, &self.w, &mut self.zeta, &mut self.nu, Some(self.jac.as_mut_slice()), None);
+    }
+
+    /// The per-state coefficients of the state in `p`.
+    fn setup<const S: usize>(&mut self, p: &Pairs) {
+        let s = sized::<S>(p.s);
+        rate_coefficients::<S>(p, &mut self.coef);
+        for (tm, m) in self.tm[..s].iter_mut().zip(&p.m[..s]) {
+            *tm = p.temperature / m;
+        }
+    }
+
+    /// Evaluates at ratios g (T_i = T g_i), the Jacobian with `JAC`; returns (Σ_k f_k², max_k |f_k|)
+    /// with the scaled residuals f_k = (ζ_k − ζ_r)/max(ν_k, ν_r), k ≠ r.
+    fn eval<const S: usize, const JAC: bool>(&mut self, s: usize, r: usize, g: &[f64]) -> (f64, f64) {
+        let s = sized::<S>(s);
+        let (g, tm, s_i, u) = (&g[..s], &self.tm[..s], &mut self.s_i[..s], &mut self.u[..s]);
+        for k in 0..s {
+            s_i[k] = tm[k] * g[k];
+            u[k] = 1.0 / s_i[k];
+        }
+        rates_kernel::<S, JAC>(s, &self.coef, s_i, u, &mut self.zeta, &mut self.nu, self.jac.as_mut_slice());
         let (zeta, nu) = (&self.zeta[..s], &self.nu[..s]);
         let (mut sq, mut mx) = (0.0, 0.0f64);
         for k in 0..s {
@@ -268,6 +334,86 @@ impl Rates {
             }
         }
         if sq.is_finite() { (sq, mx) } else { (f64::INFINITY, f64::INFINITY) }
+    }
+}
+
+/// The s = 2 problem in its one unknown, the ratio x = T_o/T_r (r the reference species, o the
+/// other), with everything that does not depend on x hoisted per state: the self pair of r is
+/// constant, and ζ_oo and its scale are ∝ √s_o (t_oo = 1, w_oo = 2√s_o). Same rates as
+/// [`rates_kernel`], in scalars.
+#[derive(Debug, Clone, Copy)]
+struct Binary {
+    /// s_r = T/m_r and 1/s_r.
+    s_r: f64,
+    u_r: f64,
+    /// T/m_o (s_o = x T/m_o).
+    s_o: f64,
+    /// ζ_rr and its scale.
+    zeta_rr: f64,
+    nu_rr: f64,
+    /// ζ_oo/√s_o and its scale/√s_o.
+    zeta_oo: f64,
+    nu_oo: f64,
+    ro: RateCoef,
+    or: RateCoef,
+}
+
+/// One evaluation of [`Binary`]: F = ζ_o − ζ_r, the scale max(ν_o, ν_r), dF/d ln T_o and d²F/d(ln T_o)².
+#[derive(Debug, Clone, Copy)]
+struct BinaryRates {
+    f: f64,
+    scale: f64,
+    df: f64,
+    d2f: f64,
+}
+
+impl BinaryRates {
+    /// The scaled residual |F|/max(ν_o, ν_r) (∞ if not finite).
+    #[inline(always)]
+    fn residual(&self) -> f64 {
+        let f = (self.f / self.scale).abs();
+        if f.is_finite() { f } else { f64::INFINITY }
+    }
+}
+
+impl Binary {
+    fn new(p: &Pairs, r: usize) -> Self {
+        let k = 2.0 * p.c.b / p.c.d;
+        let (m, n, chi, sigma_dm1, eps) = (&p.m[..2], &p.n[..2], &p.chi[..4], &p.sigma_dm1[..4], &p.eps[..4]);
+        let coef = |ij: usize| RateCoef::new(k, sigma_dm1[ij], n[ij & 1] * chi[ij], eps[ij]);
+        // The pairs (r, r), (r, o), (o, r), (o, o) and the masses (m_r, m_o).
+        let (c00, c01, c10, c11) = (coef(0), coef(1), coef(2), coef(3));
+        let ((rr, ro, or, oo), (m_r, m_o)) =
+            if r == 0 { ((c00, c01, c10, c11), (m[0], m[1])) } else { ((c11, c10, c01, c00), (m[1], m[0])) };
+        let s_r = p.temperature / m_r;
+        let w_rr = 2.0 * s_r.sqrt();
+        let (zeta_rr, nu_rr, _) = rr.terms(w_rr, 1.0);
+        let (zeta_oo, nu_oo, _) = oo.terms(2.0, 1.0);
+        Self { s_r, u_r: 1.0 / s_r, s_o: p.temperature / m_o, zeta_rr, nu_rr, zeta_oo, nu_oo, ro, or }
+    }
+
+    /// F, its scale and its first two derivatives in u = ln T_o at x = T_o/T_r. The cross pairs share
+    /// w = √(2(s_r + s_o)); with φ = ∂ln w/∂u = s_o/w² (∂φ/∂u = φ(1 − 2φ)) and the t-parts
+    /// q = wQt of [`RateCoef::terms`] (∂t_or/∂u = −t_or, ∂t_ro/∂u = t_ro):
+    /// ∂ζ_or/∂u = φζ_or + q_or, ∂²ζ_or/∂u² = φ(1−φ)ζ_or + (2φ−1)q_or,
+    /// ∂ζ_ro/∂u = φζ_ro − q_ro, ∂²ζ_ro/∂u² = φ(1−φ)ζ_ro − (2φ+1)q_ro, and ζ_oo ∝ e^{u/2}.
+    #[inline(always)]
+    fn eval(&self, x: f64) -> BinaryRates {
+        let s_o = self.s_o * x;
+        let root = s_o.sqrt();
+        let (zeta_oo, nu_oo) = (self.zeta_oo * root, self.nu_oo * root);
+        let sum = self.s_r + s_o;
+        let w = (2.0 * sum).sqrt();
+        let (z_ro, nu_ro, q_ro) = self.ro.terms(w, s_o * self.u_r);
+        let (z_or, nu_or, q_or) = self.or.terms(w, self.s_r / s_o);
+        let phi = s_o * (0.5 / sum);
+        let dz = z_or - z_ro;
+        BinaryRates {
+            f: (zeta_oo + z_or) - (self.zeta_rr + z_ro),
+            scale: (nu_oo + nu_or).max(self.nu_rr + nu_ro),
+            df: 0.5 * zeta_oo + phi * dz + q_or + q_ro,
+            d2f: 0.25 * zeta_oo + phi * (1.0 - phi) * dz + (2.0 * phi - 1.0) * q_or + (2.0 * phi + 1.0) * q_ro,
+        }
     }
 }
 
@@ -295,13 +441,7 @@ impl HcsSolver {
             g: vec![1.0; s],
             step: vec![0.0; s],
             trial: vec![1.0; s],
-            rates: Rates {
-                s_i: vec![0.0; s],
-                w: vec![0.0; s * s],
-                zeta: vec![0.0; s],
-                nu: vec![0.0; s],
-                jac: Mat::zeros(s, s),
-            },
+            rates: Rates::new(s),
             lu: Lu::new(m),
             rhs: Mat::zeros(m, 1),
             continuation: None,
@@ -340,7 +480,7 @@ impl HcsSolver {
             let (mut ok, mut it, mut res) = self.newton::<S>(p, r, opts);
             report.method = SolverMethod::Newton;
             if !ok && s == 2 {
-                let (ok2, it2, res2) = self.bracket::<S>(p, r, opts);
+                let (ok2, it2, res2) = self.bracket(p, r, opts);
                 (ok, it, res) = (ok2, it + it2, res2);
                 report.method = SolverMethod::Bracketing;
             }
@@ -359,11 +499,149 @@ impl HcsSolver {
         Ok(())
     }
 
-    /// Newton direction from the last evaluation into `step` (u_r fixed at 0); false if singular.
-    /// The s − 1 equations are ζ_k − ζ_r = 0 (k ≠ r) in the unknowns u_l (l ≠ r). With `refactor`
-    /// false, the factorisation of the previous call is reused (a simplified-Newton step, for the
-    /// polishing step only: there the previous Jacobian is within the last step size of the current one,
-    /// so the step still reaches round-off).
+    /// Damped Newton from `g`; returns (converged, iterations, residual). For s = 2 in scalars
+    /// ([`HcsSolver::newton_binary`]), otherwise [`HcsSolver::newton_general`].
+    fn newton<const S: usize>(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
+        if sized::<S>(p.s) == 2 { self.newton_binary(p, r, opts) } else { self.newton_general::<S>(p, r, opts) }
+    }
+
+    /// Damped Newton for s = 2 in x = g_o = e^{u_o}, with Halley's correction (steps ≤ 2 in u, Armijo
+    /// backtracking on the scaled residual; stopping and polishing as in
+    /// [`HcsSolver::newton_general`], the polishing step with the current derivatives, which are free
+    /// here).
+    fn newton_binary(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
+        // g_r = 1 on entry (see `solve_sized`, `bracket`, `continuation`); g_o is kept equal to x.
+        let o = 1 - r;
+        let b = Binary::new(p, r);
+        let mut x = self.g[o];
+        let mut e = b.eval(x);
+        let mut res = e.residual();
+        let (mut polish, mut settled) = (false, false);
+        for it in 0..opts.max_iterations {
+            let converged = res <= opts.tolerance;
+            if converged && (res <= 1e-15 || polish || settled) {
+                return (true, it, res);
+            }
+            // Halley's direction in u_o, δ = −(F/F′)/(1 − FF″/(2F′²)) (cubic convergence; the second
+            // derivative is nearly free here), or Newton's −F/F′ where the correction is large.
+            let newton = -e.f / e.df;
+            let l = newton * e.d2f / e.df;
+            let step = if l.abs() <= 1.0 { newton / (1.0 + 0.5 * l) } else { newton };
+            if e.df == 0.0 || !step.is_finite() {
+                return (converged, it, res);
+            }
+            let big = step.abs();
+            let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
+            let tries = if converged { 1 } else { 40 };
+            let mut accepted = false;
+            for _ in 0..tries {
+                // u_o + λδ
+                let xt = x * exp_step(lambda * step);
+                let et = b.eval(xt);
+                let r_new = et.residual();
+                let armijo = r_new * r_new <= (1.0 - 1e-4 * lambda) * (res * res);
+                if armijo || (converged && r_new < res) {
+                    // Predicted next step |δ| r_new/res (linear model).
+                    settled = big * r_new <= SETTLED_STEP * res;
+                    (x, e, res) = (xt, et, r_new);
+                    self.g[o] = x;
+                    accepted = true;
+                    break;
+                }
+                lambda *= 0.5;
+            }
+            if !accepted {
+                return (converged, it, res);
+            }
+            polish |= converged;
+        }
+        (res <= opts.tolerance, opts.max_iterations, res)
+    }
+
+    /// Damped Newton from `g` for s > 2 (steps ≤ 2 in u, Armijo backtracking on the scaled residual).
+    /// Stops at the first iterate within tolerance whose residual is at round-off or whose predicted
+    /// next step (the last step times the ratio of the last two residuals) is below [`SETTLED_STEP`];
+    /// otherwise one polishing step with the last factorisation, kept only if it reduces the residual.
+    /// With the quadratic model of the last full Newton step (res_new ≈ c res², c = `contraction`),
+    /// the Jacobian is not evaluated at a trial point where it will not be needed: where convergence is
+    /// predicted, or where one chord step (with the current factorisation, res ≈ c res_trial res) is
+    /// predicted to converge — that step is then taken, and if it fails a fresh Newton step follows.
+    /// Returns (converged, iterations, residual).
+    fn newton_general<const S: usize>(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
+        let s = sized::<S>(p.s);
+        let tol = opts.tolerance;
+        self.rates.setup::<S>(p);
+        let (mut merit, mut res) = self.rates.eval::<S, true>(s, r, &self.g);
+        // Whether `rates.jac` is at `g`; c of the last full Newton step (NaN: unknown).
+        let (mut jac_at_g, mut contraction) = (true, f64::NAN);
+        let (mut polish, mut settled, mut factored, mut chord) = (false, false, false, false);
+        let mut it = 0;
+        while it < opts.max_iterations {
+            let converged = res <= tol;
+            if converged && (res <= 1e-15 || polish || settled) {
+                return (true, it, res);
+            }
+            // The polishing and chord steps reuse the last factorisation (see `direction`).
+            let reuse = factored && (converged || chord);
+            if !reuse && !jac_at_g {
+                self.rates.eval::<S, true>(s, r, &self.g);
+                jac_at_g = true;
+            }
+            if !self.direction::<S>(p, r, !reuse) {
+                return (converged, it, res);
+            }
+            factored = true;
+            it += 1;
+            let big = self.step[..s].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
+            let tries = if reuse { 1 } else { 40 };
+            let mut accepted = false;
+            for _ in 0..tries {
+                let (g, step, trial) = (&self.g[..s], &self.step[..s], &mut self.trial[..s]);
+                for k in 0..s {
+                    // u_k + λ δ_k
+                    trial[k] = g[k] * exp_step(lambda * step[k]);
+                }
+                let c_res = contraction * res;
+                let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
+                let with_jac = !converged && !reuse && !next_chord;
+                let (m_new, r_new) = if with_jac {
+                    self.rates.eval::<S, true>(s, r, &self.trial)
+                } else {
+                    self.rates.eval::<S, false>(s, r, &self.trial)
+                };
+                jac_at_g = false;
+                let armijo = m_new <= (1.0 - 1e-4 * lambda) * merit;
+                if armijo || (converged && m_new < merit) {
+                    std::mem::swap(&mut self.g, &mut self.trial);
+                    if !reuse && lambda == 1.0 {
+                        contraction = r_new / (res * res);
+                    }
+                    settled = big * r_new <= SETTLED_STEP * res;
+                    (merit, res, jac_at_g, chord) = (m_new, r_new, with_jac, next_chord);
+                    accepted = true;
+                    break;
+                }
+                lambda *= 0.5;
+            }
+            if !accepted {
+                if reuse && !converged {
+                    // The chord step failed: a fresh Newton step from the same iterate.
+                    chord = false;
+                    continue;
+                }
+                return (converged, it - 1, res);
+            }
+            polish |= converged;
+        }
+        (res <= tol, opts.max_iterations, res)
+    }
+
+    /// Newton direction from the last evaluation into `step` (u_r fixed at 0), for s > 2; false if
+    /// singular. The s − 1 equations are ζ_k − ζ_r = 0 (k ≠ r) in the unknowns u_l (l ≠ r). With
+    /// `refactor` false, the factorisation of the previous call is reused (a simplified-Newton step,
+    /// for the polishing step only: there the previous Jacobian is within the last step size of the
+    /// current one, so the step still reaches round-off).
     fn direction<const S: usize>(&mut self, p: &Pairs, r: usize, refactor: bool) -> bool {
         let s = sized::<S>(p.s);
         let m = s - 1;
@@ -374,25 +652,12 @@ impl HcsSolver {
             rhs[a] = zeta[r] - zeta[k];
         }
         if refactor {
-            let jac_r = &jac[r * s..(r + 1) * s];
-            let a = &mut self.lu.matrix().as_mut_slice()[..m * m];
-            for (row_a, k) in (0..m).map(idx).enumerate() {
-                let jac_k = &jac[k * s..(k + 1) * s];
-                for (b, l) in (0..m).map(idx).enumerate() {
-                    a[row_a * m + b] = jac_k[l] - jac_r[l];
-                }
-            }
-        }
-        if m == 1 {
-            // s = 2: one equation, solved directly (the 1 × 1 LU, without its set-up).
-            let (a, rhs) = (self.lu.matrix().as_slice()[0], &mut self.rhs.as_mut_slice()[0]);
-            *rhs /= a;
-            if a == 0.0 || !a.is_finite() || !rhs.is_finite() {
+            reduced_matrix::<S>(s, jac, r, self.lu.matrix().as_mut_slice());
+            if self.lu.factor("HCS Newton").is_err() {
                 return false;
             }
-        } else if (refactor && self.lu.factor("HCS Newton").is_err())
-            || self.lu.solve(&mut self.rhs, "HCS Newton").is_err()
-        {
+        }
+        if self.lu.solve(&mut self.rhs, "HCS Newton").is_err() {
             return false;
         }
         let (step, rhs) = (&mut self.step[..s], &self.rhs.as_slice()[..m]);
@@ -403,79 +668,27 @@ impl HcsSolver {
         true
     }
 
-    /// Damped Newton from `g` (steps ≤ 2 in u, Armijo backtracking on the scaled residual, then —
-    /// unless the residual is already at round-off — one polishing step kept only if it reduces it);
-    /// returns (converged, iterations, residual).
-    fn newton<const S: usize>(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
-        let s = sized::<S>(p.s);
-        let (mut merit, mut res) = self.rates.eval::<S>(p, r, &self.g);
-        let (mut polish, mut factored) = (0, false);
-        for it in 0..opts.max_iterations {
-            let converged = res <= opts.tolerance;
-            // One polishing step once converged, unless already at round-off.
-            if converged && (res <= 1e-15 || polish == 1) {
-                return (true, it, res);
-            }
-            if !self.direction::<S>(p, r, !(converged && factored)) {
-                return (converged, it, res);
-            }
-            factored = true;
-            let big = self.step[..s].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
-            let tries = if converged { 1 } else { 40 };
-            let mut accepted = false;
-            for _ in 0..tries {
-                let (g, step, trial) = (&self.g[..s], &self.step[..s], &mut self.trial[..s]);
-                for k in 0..s {
-                    // u_k + λ δ_k
-                    trial[k] = g[k] * exp_step(lambda * step[k]);
-                }
-                let (m_new, r_new) = self.rates.eval::<S>(p, r, &self.trial);
-                let armijo = m_new <= (1.0 - 1e-4 * lambda) * merit;
-                if armijo || (converged && m_new < merit) {
-                    std::mem::swap(&mut self.g, &mut self.trial);
-                    (merit, res) = (m_new, r_new);
-                    accepted = true;
-                    break;
-                }
-                lambda *= 0.5;
-            }
-            if !accepted {
-                return (converged, it, res);
-            }
-            if converged {
-                polish += 1;
-            }
-        }
-        (res <= opts.tolerance, opts.max_iterations, res)
-    }
-
     /// s = 2 fallback: regula falsi (Illinois) on y = u_o − u_r, whose residual changes sign:
     /// f > 0 for y → −∞ (species o cold), f < 0 for y → +∞.
-    fn bracket<const S: usize>(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
+    fn bracket(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
         let o = 1 - r;
-        let f = |y: f64, this: &mut Self| -> f64 {
-            this.trial[r] = 1.0;
-            this.trial[o] = y.exp();
-            let (zeta, nu) = {
-                let rt = &mut this.rates;
-                rt.eval::<S>(p, r, &this.trial);
-                (&rt.zeta, &rt.nu)
-            };
-            (zeta[r] - zeta[o]) / nu[r].max(nu[o])
+        let b = Binary::new(p, r);
+        let f = |y: f64| -> f64 {
+            let e = b.eval(y.exp());
+            -e.f / e.scale
         };
-        let y0 = self.g[o].ln();
+        let y0 = (self.g[o] / self.g[r]).ln();
         let (mut lo, mut hi) = (y0 - 1.0, y0 + 1.0);
-        let (mut f_lo, mut f_hi) = (f(lo, self), f(hi, self));
+        let (mut f_lo, mut f_hi) = (f(lo), f(hi));
         let mut it = 0;
         while (f_lo <= 0.0 || f_lo.is_nan()) && lo > -700.0 {
             lo -= 2.0 * (hi - lo);
-            f_lo = f(lo, self);
+            f_lo = f(lo);
             it += 1;
         }
         while (f_hi >= 0.0 || f_hi.is_nan()) && hi < 700.0 {
             hi += 2.0 * (hi - lo);
-            f_hi = f(hi, self);
+            f_hi = f(hi);
             it += 1;
         }
         if !(f_lo > 0.0 && f_hi < 0.0) {
@@ -485,7 +698,7 @@ impl HcsSolver {
         for _ in 0..400 {
             it += 1;
             y = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-            let fy = f(y, self);
+            let fy = f(y);
             if fy.abs() <= opts.tolerance || (hi - lo) <= 1e-15 * (1.0 + y.abs()) {
                 break;
             }
@@ -505,7 +718,7 @@ impl HcsSolver {
         }
         self.g[r] = 1.0;
         self.g[o] = y.exp();
-        let (_, res) = self.rates.eval::<S>(p, r, &self.g);
+        let res = b.eval(self.g[o]).residual();
         (res <= opts.tolerance, it, res)
     }
 
@@ -577,20 +790,29 @@ pub struct HcsDerivatives {
     pub dt: Mat,
     /// ∂ζ⁽⁰⁾/∂n_j.
     pub dzeta0: Vec<f64>,
+    /// ∂ζ_k/∂ln T_l at the solution.
     jt: Mat,
+    /// ∂ζ_i/∂n_k at the solution.
     jn: Mat,
+    /// Z_ij = ζ_ij/(n_j χ_ij).
     z: Mat,
+    /// q_ij of [`solution_tables`] (read only without the two-moment form of ∂χ/∂n).
     q: Mat,
-    zeta: Vec<f64>,
-    nu: Vec<f64>,
-    row: Vec<f64>,
+    /// V_a,i = Σ_j n_j Z_ij ∂χ_ij/∂X_a, `[a * s + i]`.
+    v: Vec<f64>,
     rsum: Vec<f64>,
+    /// The right-hand sides of the reduced system for j < s − 1 ((s − 1) × (s − 1)) and for
+    /// j = s − 1 ((s − 1) × 1, so that both solves run with sizes known at compile time), then its
+    /// solution v_lj.
+    rhs: Mat,
+    rhs_last: Mat,
     lu: Lu,
 }
 
 impl HcsDerivatives {
     /// Buffers for s species.
     pub fn new(s: usize) -> Self {
+        let m = s.max(2) - 1;
         Self {
             dt: Mat::zeros(s, s),
             dzeta0: vec![0.0; s],
@@ -598,11 +820,11 @@ impl HcsDerivatives {
             jn: Mat::zeros(s, s),
             z: Mat::zeros(s, s),
             q: Mat::zeros(s, s),
-            zeta: vec![0.0; s],
-            nu: vec![0.0; s],
-            row: vec![0.0; s],
+            v: vec![0.0; 2 * s],
             rsum: vec![0.0; s],
-            lu: Lu::new(s),
+            rhs: Mat::zeros(m, m),
+            rhs_last: Mat::zeros(m, 1),
+            lu: Lu::new(m),
         }
     }
 
@@ -612,10 +834,14 @@ impl HcsDerivatives {
         self.dt[(l, j)]
     }
 
-    /// Solves the linearised HCS equations for ∂T_l/∂n_j (spec §3.3): row r (the reference species)
-    /// is the derivative of Σ_l n_l T_l = nT, Σ_l n_l ∂T_l/∂n_j = T − T_j; rows k ≠ r are the
-    /// derivatives of ζ_k − ζ_r = 0. Then ∂ζ⁽⁰⁾/∂n_j by differentiating seed Eq. (6.6b) (see
-    /// [`cooling_rate`]) along the solution, which keeps full precision as α → 1.
+    /// Solves the linearised HCS equations for ∂T_l/∂n_j (spec §3.3): the derivatives of
+    /// ζ_k − ζ_r = 0 (k ≠ r, the reference species) and of Σ_l n_l T_l = nT. Writing
+    /// ∂T_l/∂n_j = T_l (a_j + v_lj) with v_rj = 0, the homogeneity of the rates (Σ_l ∂ζ_k/∂ln T_l = ζ_k/2,
+    /// equal for every k at the solution) removes a_j from the first s − 1 equations:
+    /// Σ_{l≠r} M_kl v_lj = −(∂ζ_k/∂n_j − ∂ζ_r/∂n_j) with the Newton matrix M_kl = ∂(ζ_k − ζ_r)/∂ln T_l
+    /// ((s − 1) × (s − 1), a scalar for s = 2), and then a_j = (T − T_j − Σ_l n_l T_l v_lj)/Σ_l n_l T_l.
+    /// Then ∂ζ⁽⁰⁾/∂n_j by differentiating seed Eq. (6.6b) (see [`cooling_rate`]) along the solution,
+    /// which keeps full precision as α → 1.
     pub fn update(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0))
     }
@@ -623,82 +849,222 @@ impl HcsDerivatives {
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         let r = p.most_abundant();
-        // ∂ζ_k/∂ln T_l and Z_ij at the solution, in one pass over pairs.
-        pair_rates::<S>(
-            p,
-            &th.s_i,
-            &th.w,
-            &mut self.zeta,
-            &mut self.nu,
-            Some(self.jt.as_mut_slice()),
-            Some(self.z.as_mut_slice()),
-        );
-        // The pair tables of ∂ζ⁽⁰⁾/∂n_k, then ∂ζ_i/∂n_k and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k in one pass
-        // over ∂χ_ij/∂n_k; the part through ∂T_l/∂n_k follows the solve.
-        cooling_rate_pair_tables::<S>(p, th, &mut self.q, &mut self.rsum, &mut self.dzeta0);
-        density_jacobians::<S>(p, &self.z, &self.q, &mut self.row, &mut self.jn, &mut self.dzeta0);
+        // ∂ζ_k/∂ln T_l, Z_ij and the pair tables of ∂ζ⁽⁰⁾/∂n_k in one pass over pairs, then ∂ζ_i/∂n_k
+        // and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k; the part through ∂T_l/∂n_k follows the solve.
+        match p.contact.moment_factors() {
+            Some(f) => {
+                let h = solution_tables::<S, true>(p, th, Some(f), self);
+                let (g0, g1) = (&f.weight[0][..s], &f.weight[1][..s]);
+                let (v0, v1) = (&self.v[..s], &self.v[s..2 * s]);
+                let (z, chi, jn) = (&self.z.as_slice()[..s * s], &p.chi[..s * s], &mut self.jn.as_mut_slice()[..s * s]);
+                // ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_a V_a,i w_a,k, and Σ_ij q_ij ∂χ_ij/∂n_k = Σ_a H_a w_a,k.
+                for i in 0..s {
+                    let range = i * s..(i + 1) * s;
+                    let (z_i, chi_i, jn_i) = (&z[range.clone()], &chi[range.clone()], &mut jn[range]);
+                    for k in 0..s {
+                        jn_i[k] = z_i[k] * chi_i[k] + (v0[i] * g0[k] + v1[i] * g1[k]);
+                    }
+                }
+                for (t, (a, b)) in self.dzeta0[..s].iter_mut().zip(g0.iter().zip(g1)) {
+                    *t += h[0] * a + h[1] * b;
+                }
+            }
+            None => {
+                solution_tables::<S, false>(p, th, None, self);
+                density_jacobians::<S>(p, &self.z, &self.q, &mut self.v, &mut self.jn, &mut self.dzeta0);
+            }
+        }
+        self.solve_reduced::<S>(p, th, r)?;
+        cooling_rate_derivatives::<S>(p, zeta0, &self.dt, &self.rsum, &mut self.dzeta0);
+        Ok(())
+    }
+
+    /// The reduced system of [`HcsDerivatives::update`] and ∂T_l/∂n_j = T_l (a_j + v_lj) into `dt`.
+    fn solve_reduced<const S: usize>(&mut self, p: &Pairs, th: &Thermal, r: usize) -> Result<(), Error> {
+        const SYSTEM: &str = "HCS density derivatives";
+        let s = sized::<S>(p.s);
+        let m = s - 1;
         let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
         let (jt, jn) = (&self.jt.as_slice()[..s * s], &self.jn.as_slice()[..s * s]);
         let (jt_r, jn_r) = (&jt[r * s..(r + 1) * s], &jn[r * s..(r + 1) * s]);
-        let a = &mut self.lu.matrix().as_mut_slice()[..s * s];
-        let b = &mut self.dt.as_mut_slice()[..s * s];
-        for k in 0..s {
-            let (a_k, b_k) = (&mut a[k * s..(k + 1) * s], &mut b[k * s..(k + 1) * s]);
-            if k == r {
-                a_k.copy_from_slice(n);
-                for j in 0..s {
-                    b_k[j] = p.temperature - t_i[j];
+        let dt = &mut self.dt.as_mut_slice()[..s * s];
+        // Σ_l n_l T_l, and T − T_j in row r of dt (which becomes a_j, then T_r a_j).
+        let nt: f64 = n.iter().zip(t_i).map(|(a, b)| a * b).sum();
+        for j in 0..s {
+            dt[r * s + j] = p.temperature - t_i[j];
+        }
+        // s = 1: no equation besides Σ_l n_l T_l = nT.
+        if m == 1 {
+            // s = 2: M is a scalar, v_oj = −(∂ζ_o/∂n_j − ∂ζ_r/∂n_j)/M.
+            let o = 1 - r;
+            let a = jt[o * s + o] - jt_r[o];
+            if a == 0.0 || !a.is_finite() {
+                return Err(Error::Singular { system: SYSTEM });
+            }
+            let (inv, c) = (1.0 / a, n[o] * t_i[o]);
+            for j in 0..s {
+                let v = (jn_r[j] - jn[o * s + j]) * inv;
+                dt[o * s + j] = v;
+                dt[r * s + j] -= c * v;
+            }
+        } else if m > 1 {
+            reduced_matrix::<S>(s, jt, r, self.lu.matrix().as_mut_slice());
+            let (rhs, last) = (&mut self.rhs.as_mut_slice()[..m * m], &mut self.rhs_last.as_mut_slice()[..m]);
+            for a in 0..m {
+                let k = if a < r { a } else { a + 1 };
+                let jn_k = &jn[k * s..(k + 1) * s];
+                for ((x, y), z) in rhs[a * m..(a + 1) * m].iter_mut().zip(jn_r).zip(jn_k) {
+                    *x = y - z;
                 }
-            } else {
-                let (jt_k, jn_k) = (&jt[k * s..(k + 1) * s], &jn[k * s..(k + 1) * s]);
-                for l in 0..s {
-                    a_k[l] = (jt_k[l] - jt_r[l]) / t_i[l];
-                    b_k[l] = -(jn_k[l] - jn_r[l]);
+                last[a] = jn_r[m] - jn_k[m];
+            }
+            self.lu.factor(SYSTEM)?;
+            self.lu.solve(&mut self.rhs, SYSTEM)?;
+            self.lu.solve(&mut self.rhs_last, SYSTEM)?;
+            let (v, last) = (&self.rhs.as_slice()[..m * m], &self.rhs_last.as_slice()[..m]);
+            // v_lj into the rows l ≠ r of dt, and the sum over l of a_j.
+            let (before, rest) = dt.split_at_mut(r * s);
+            let (acc, after) = rest.split_at_mut(s);
+            for a in 0..m {
+                let l = if a < r { a } else { a + 1 };
+                let dt_l =
+                    if l < r { &mut before[l * s..(l + 1) * s] } else { &mut after[(l - r - 1) * s..(l - r) * s] };
+                dt_l[..m].copy_from_slice(&v[a * m..(a + 1) * m]);
+                dt_l[m] = last[a];
+                let c = n[l] * t_i[l];
+                for (x, y) in acc.iter_mut().zip(dt_l.iter()) {
+                    *x -= c * y;
                 }
             }
         }
-        self.lu.factor("HCS density derivatives")?;
-        self.lu.solve(&mut self.dt, "HCS density derivatives")?;
-        cooling_rate_derivatives::<S>(p, zeta0, &self.dt, &self.rsum, &mut self.dzeta0);
+        // a_j = (T − T_j − Σ_{l≠r} n_l T_l v_lj)/Σ_l n_l T_l, then ∂T_l/∂n_j = T_l (a_j + v_lj).
+        let inv = 1.0 / nt;
+        let (before, rest) = dt.split_at_mut(r * s);
+        let (a_row, after) = rest.split_at_mut(s);
+        for x in a_row.iter_mut() {
+            *x *= inv;
+        }
+        for (l, dt_l) in before
+            .chunks_exact_mut(s)
+            .enumerate()
+            .chain(after.chunks_exact_mut(s).enumerate().map(|(b, x)| (b + r + 1, x)))
+        {
+            let t_l = t_i[l];
+            for (x, a) in dt_l.iter_mut().zip(a_row.iter()) {
+                *x = t_l * (a + *x);
+            }
+        }
+        for x in a_row.iter_mut() {
+            *x *= t_i[r];
+        }
         Ok(())
     }
 }
 
-/// The pair tables of ∂ζ⁽⁰⁾/∂n_k (seed Eq. (6.6b), see [`cooling_rate_derivatives`]), with
-/// c_ij = (1−α_ij²) m_ij^red σ_ij^(d−1): q_ij = c_ij w_ij³ n_i n_j into `q`, the sums
-/// R_i = Σ_j (b_ij + b_ji)/m_i of b_ij = 3 c_ij χ_ij n_i n_j w_ij into `rsum`, and the δ_ik n_j and n_i δ_jk
-/// terms Σ_j c_kj χ_kj w_kj³ n_j + Σ_i c_ik χ_ik w_ik³ n_i into `out`.
-fn cooling_rate_pair_tables<const S: usize>(p: &Pairs, th: &Thermal, q: &mut Mat, rsum: &mut [f64], out: &mut [f64]) {
+/// The pair tables at the solution (`th`) for [`HcsDerivatives::update`]. Over ordered pairs:
+/// Z_ij = (2B/d) σ_ij^(d−1) ε_ij w_ij [2 − ε_ij(1 + t_ij)] = ζ_ij/(n_j χ_ij) into `z` and the Jacobian
+/// ∂ζ_k/∂ln T_l into `jt` (as in [`rates_kernel`]), with `FACT` (the two-moment form
+/// ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k of `f`) also V_a,i = Σ_j n_j Z_ij F_a,ij into `v`. Over unordered pairs
+/// (c_ij, w_ij and n_i n_j are symmetric, α_ij = α_ji), the tables of ∂ζ⁽⁰⁾/∂n_k (seed Eq. (6.6b), see
+/// [`cooling_rate_derivatives`]) with c_ij = (1−α_ij²) m_ij^red σ_ij^(d−1): q_ij = c_ij w_ij³ n_i n_j
+/// into `q` (without `FACT`), the sums R_i = Σ_j (b_ij + b_ji)/m_i of b_ij = 3 c_ij χ_ij n_i n_j w_ij into
+/// `rsum`, the δ_ik n_j and n_i δ_jk terms Σ_j c_kj χ_kj w_kj³ n_j + Σ_i c_ik χ_ik w_ik³ n_i into
+/// `dzeta0`, and (with `FACT`) the returned H_a = Σ_ij q_ij F_a,ij.
+#[inline(always)]
+fn solution_tables<const S: usize, const FACT: bool>(
+    p: &Pairs,
+    th: &Thermal,
+    f: Option<crate::contact::MomentFactors<'_>>,
+    d: &mut HcsDerivatives,
+) -> [f64; 2] {
     let s = sized::<S>(p.s);
-    let (m, n) = (&p.m[..s], &p.n[..s]);
-    let (alpha, mu, chi, sigma_dm1, w) =
-        (&p.alpha[..s * s], &p.mu[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s], &th.w[..s * s]);
-    let (q, rsum, out) = (&mut q.as_mut_slice()[..s * s], &mut rsum[..s], &mut out[..s]);
+    let k = 2.0 * p.c.b / p.c.d;
+    let (m, n, s_i) = (&p.m[..s], &p.n[..s], &th.s_i[..s]);
+    let (alpha, mu, chi) = (&p.alpha[..s * s], &p.mu[..s * s], &p.chi[..s * s]);
+    let (sigma_dm1, eps, w, t) = (&p.sigma_dm1[..s * s], &p.eps[..s * s], &th.w[..s * s], &th.t[..s * s]);
+    let (z, jt, q) =
+        (&mut d.z.as_mut_slice()[..s * s], &mut d.jt.as_mut_slice()[..s * s], &mut d.q.as_mut_slice()[..s * s]);
+    let (rsum, out, v) = (&mut d.rsum[..s], &mut d.dzeta0[..s], &mut d.v[..2 * s]);
+    let (f0, f1): (&[f64], &[f64]) = match f {
+        Some(f) if FACT => (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]),
+        _ => (&[], &[]),
+    };
+    for i in 0..s {
+        let si = s_i[i];
+        let range = i * s..(i + 1) * s;
+        let (w_i, t_i, e_i, sd_i, chi_i) =
+            (&w[range.clone()], &t[range.clone()], &eps[range.clone()], &sigma_dm1[range.clone()], &chi[range.clone()]);
+        let (z_i, jt_i) = (&mut z[range.clone()], &mut jt[range.clone()]);
+        let (mut d_ii, mut v0, mut v1) = (0.0, 0.0, 0.0);
+        for j in 0..s {
+            let (w, e, sj) = (w_i[j], e_i[j], s_i[j]);
+            // c0 w with c0 = (2B/d) σ^(d−1) ε, and the parts of ∂ζ_ij/∂ln T of rates_kernel.
+            let c0w = k * sd_i[j] * e * w;
+            let et = e * t_i[j];
+            let zz = c0w * (2.0 - e - et);
+            z_i[j] = zz;
+            let nchi = n[j] * chi_i[j];
+            let (zeta, wqt) = (nchi * zz, nchi * c0w * et);
+            let a = zeta * (0.5 / (si + sj));
+            d_ii += a * si + wqt;
+            jt_i[j] = a * sj - wqt;
+            if FACT {
+                let nz = n[j] * zz;
+                v0 += nz * f0[i * s + j];
+                v1 += nz * f1[i * s + j];
+            }
+        }
+        jt_i[i] += d_ii;
+        if FACT {
+            v[i] = v0;
+            v[s + i] = v1;
+        }
+    }
     rsum.fill(0.0);
     out.fill(0.0);
+    let mut h = [0.0; 2];
     for i in 0..s {
-        for j in 0..s {
-            let ij = i * s + j;
-            // c_ij w_ij with m_ij^red = m_i μ_ji
-            let cw = (1.0 - alpha[ij] * alpha[ij]) * m[i] * mu[j * s + i] * sigma_dm1[ij] * w[ij];
-            let cw3 = cw * w[ij] * w[ij];
-            q[ij] = cw3 * n[i] * n[j];
-            let b = 3.0 * cw * chi[ij] * n[i] * n[j];
-            rsum[i] += b;
-            rsum[j] += b;
-            out[i] += cw3 * chi[ij] * n[j];
-            out[j] += cw3 * chi[ij] * n[i];
+        let (ni, mi) = (n[i], m[i]);
+        for j in i..s {
+            let (ij, ji) = (i * s + j, j * s + i);
+            let w = w[ij];
+            // c_ij w_ij with m_ij^red = m_i μ_ji; χ_ij + χ_ji carries both orders of the pair (the
+            // diagonal once, as 2χ_ii added to species i only).
+            let cw = (1.0 - alpha[ij] * alpha[ij]) * mi * mu[ji] * sigma_dm1[ij] * w;
+            let cw3 = cw * w * w;
+            let nn = ni * n[j];
+            let chi2 = chi[ij] + chi[ji];
+            let b = 3.0 * cw * chi2 * nn;
+            let qij = cw3 * nn;
+            if j == i {
+                rsum[i] += b;
+                out[i] += cw3 * chi2 * ni;
+            } else {
+                rsum[i] += b;
+                rsum[j] += b;
+                out[i] += cw3 * chi2 * n[j];
+                out[j] += cw3 * chi2 * ni;
+            }
+            if FACT {
+                let half = if j == i { 0.5 } else { 1.0 };
+                h[0] += half * qij * (f0[ij] + f0[ji]);
+                h[1] += half * qij * (f1[ij] + f1[ji]);
+            } else {
+                q[ij] = qij;
+                q[ji] = qij;
+            }
         }
     }
     for i in 0..s {
         rsum[i] /= m[i];
     }
+    h
 }
 
-/// One pass over ∂χ_ij/∂n_k for two density derivatives at fixed T_l:
-/// ∂ζ_i/∂n_k (spec §3.3) into `jn`: with ζ_ij = n_j χ_ij Z_ij (`z` holds Z_ij),
+/// Without the two-moment form of ∂χ/∂n: one pass over ∂χ_ij/∂n_k for two density derivatives at
+/// fixed T_l: ∂ζ_i/∂n_k (spec §3.3) into `jn`: with ζ_ij = n_j χ_ij Z_ij (`z` holds Z_ij),
 /// ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_j n_j Z_ij ∂χ_ij/∂n_k (written so that a zero density n_k is harmless);
-/// and the ∂χ term Σ_ij q_ij ∂χ_ij/∂n_k of ∂ζ⁽⁰⁾/∂n_k (`q` from [`cooling_rate_pair_tables`]), added to
+/// and the ∂χ term Σ_ij q_ij ∂χ_ij/∂n_k of ∂ζ⁽⁰⁾/∂n_k (`q` from [`solution_tables`]), added to
 /// `t`. `nz` is scratch for one row of n_j Z_ij.
 fn density_jacobians<const S: usize>(p: &Pairs, z: &Mat, q: &Mat, nz: &mut [f64], jn: &mut Mat, t: &mut [f64]) {
     let s = sized::<S>(p.s);
@@ -724,8 +1090,8 @@ fn density_jacobians<const S: usize>(p: &Pairs, z: &Mat, q: &Mat, nz: &mut [f64]
 }
 
 /// ∂ζ⁽⁰⁾/∂n_k of seed Eq. (6.6b), ζ⁽⁰⁾ = (B/(2dnT)) Σ_ij c_ij χ_ij n_i n_j w_ij³ with
-/// c_ij = (1−α²) m^red σ^(d−1): the density terms (in `t`, from [`cooling_rate_pair_tables`] and
-/// [`density_jacobians`]: the δ_ik n_j and n_i δ_jk terms and Σ_ij q_ij ∂χ_ij/∂n_k, q_ij = c_ij w_ij³ n_i n_j),
+/// c_ij = (1−α²) m^red σ^(d−1): the density terms (in `t`, from [`solution_tables`] and
+/// the ∂χ pass: the δ_ik n_j and n_i δ_jk terms and Σ_ij q_ij ∂χ_ij/∂n_k, q_ij = c_ij w_ij³ n_i n_j),
 /// plus ∂w_ij³/∂n_k = 3w_ij(∂T_i/∂n_k/m_i + ∂T_j/∂n_k/m_j), which sums to Σ_i R_i ∂T_i/∂n_k with
 /// R_i = Σ_j (b_ij + b_ji)/m_i, b_ij = 3 c_ij χ_ij n_i n_j w_ij (`rsum`); then −ζ⁽⁰⁾/n from the prefactor.
 /// The row and column sums keep the temperature part O(s²).
