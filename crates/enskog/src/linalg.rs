@@ -224,6 +224,88 @@ pub(crate) fn all_finite(values: &[f64]) -> bool {
     values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
 }
 
+/// `$body` for `$k` = 0, 1, …, N − 1 with each `$k` a literal (N ≤ 12, a compile-time size), so that
+/// the loops inside `$body` have compile-time trip counts.
+macro_rules! unrolled {
+    ($n:expr; $k:ident => $body:expr) => {
+        unrolled!(@ $n; $k => $body; 0 1 2 3 4 5 6 7 8 9 10 11)
+    };
+    (@ $n:expr; $k:ident => $body:expr; $($lit:literal)*) => {
+        $(
+            if $lit < $n {
+                let $k: usize = $lit;
+                $body;
+            }
+        )*
+    };
+}
+
+/// Step k of the elimination with partial pivoting on the n × n row-major `a`: pivot search in
+/// column k, row swap, multipliers l_ik = a_ik/a_kk stored below the diagonal, and the update of
+/// the trailing block. A zero, infinite or NaN pivot is `Error::Singular`.
+#[inline(always)]
+fn eliminate(a: &mut [f64], piv: &mut [usize], n: usize, k: usize, system: &'static str) -> Result<(), Error> {
+    let mut p = k;
+    let mut best = a[k * n + k].abs();
+    for i in k + 1..n {
+        let v = a[i * n + k].abs();
+        if v > best {
+            best = v;
+            p = i;
+        }
+    }
+    // Rejects 0, ∞ and NaN in one comparison pair.
+    if !(best > 0.0 && best < f64::INFINITY) {
+        return Err(Error::Singular { system });
+    }
+    piv[k] = p;
+    if p != k {
+        let (upper, lower) = a.split_at_mut(p * n);
+        upper[k * n..(k + 1) * n].swap_with_slice(&mut lower[..n]);
+    }
+    let (top, bottom) = a.split_at_mut((k + 1) * n);
+    let row_k = &top[k * n..(k + 1) * n];
+    let inv = 1.0 / row_k[k];
+    for row_i in bottom.chunks_exact_mut(n) {
+        let l = row_i[k] * inv;
+        row_i[k] = l;
+        for (x, y) in row_i[k + 1..].iter_mut().zip(&row_k[k + 1..]) {
+            *x -= l * y;
+        }
+    }
+    Ok(())
+}
+
+/// Forward substitution, row i of the m-column B: B_i −= Σ_{k<i} l_ik B_k.
+#[inline(always)]
+fn forward_row(lu: &[f64], b: &mut [f64], n: usize, m: usize, i: usize) {
+    let (done, rest) = b.split_at_mut(i * m);
+    let row_i = &mut rest[..m];
+    for k in 0..i {
+        let l = lu[i * n + k];
+        for (x, y) in row_i.iter_mut().zip(&done[k * m..(k + 1) * m]) {
+            *x -= l * y;
+        }
+    }
+}
+
+/// Back substitution, row i of the m-column B: B_i = (B_i − Σ_{k>i} u_ik B_k)/u_ii.
+#[inline(always)]
+fn backward_row(lu: &[f64], b: &mut [f64], n: usize, m: usize, i: usize) {
+    let (head, tail) = b.split_at_mut((i + 1) * m);
+    let row_i = &mut head[i * m..];
+    for k in i + 1..n {
+        let u = lu[i * n + k];
+        for (x, y) in row_i.iter_mut().zip(&tail[(k - i - 1) * m..(k - i) * m]) {
+            *x -= u * y;
+        }
+    }
+    let inv = 1.0 / lu[i * n + i];
+    for x in row_i.iter_mut() {
+        *x *= inv;
+    }
+}
+
 /// LU factorisation with partial pivoting, P A = L U, in place.
 #[derive(Debug, Clone)]
 pub struct Lu {
@@ -267,36 +349,13 @@ impl Lu {
         let n = sized::<N>(self.a.rows);
         let a = &mut self.a.data[..n * n];
         let piv = &mut self.piv[..n];
-        for k in 0..n {
-            let mut p = k;
-            let mut best = a[k * n + k].abs();
-            for i in k + 1..n {
-                let v = a[i * n + k].abs();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
+        if N == 0 {
+            for k in 0..n {
+                eliminate(a, piv, n, k, system)?;
             }
-            // Rejects 0, ∞ and NaN in one comparison pair.
-            if !(best > 0.0 && best < f64::INFINITY) {
-                return Err(Error::Singular { system });
-            }
-            piv[k] = p;
-            if p != k {
-                for j in 0..n {
-                    a.swap(k * n + j, p * n + j);
-                }
-            }
-            let (top, bottom) = a.split_at_mut((k + 1) * n);
-            let row_k = &top[k * n..];
-            let inv = 1.0 / row_k[k];
-            for row_i in bottom.chunks_exact_mut(n) {
-                let l = row_i[k] * inv;
-                row_i[k] = l;
-                for (x, y) in row_i[k + 1..].iter_mut().zip(&row_k[k + 1..]) {
-                    *x -= l * y;
-                }
-            }
+        } else {
+            // Compile-time n: every step k is a literal, so every inner trip count is a constant.
+            unrolled!(N; k => eliminate(a, piv, N, k, system)?);
         }
         Ok(())
     }
@@ -330,29 +389,12 @@ impl Lu {
                 }
             }
         }
-        for i in 1..n {
-            let (done, rest) = bd.split_at_mut(i * m);
-            let row_i = &mut rest[..m];
-            for k in 0..i {
-                let l = lu[i * n + k];
-                for (x, y) in row_i.iter_mut().zip(&done[k * m..(k + 1) * m]) {
-                    *x -= l * y;
-                }
-            }
-        }
-        for i in (0..n).rev() {
-            let (head, tail) = bd.split_at_mut((i + 1) * m);
-            let row_i = &mut head[i * m..];
-            for k in i + 1..n {
-                let u = lu[i * n + k];
-                for (x, y) in row_i.iter_mut().zip(&tail[(k - i - 1) * m..(k - i) * m]) {
-                    *x -= u * y;
-                }
-            }
-            let inv = 1.0 / lu[i * n + i];
-            for x in row_i.iter_mut() {
-                *x *= inv;
-            }
+        if N == 0 {
+            (1..n).for_each(|i| forward_row(lu, bd, n, m, i));
+            (0..n).rev().for_each(|i| backward_row(lu, bd, n, m, i));
+        } else {
+            unrolled!(N; i => forward_row(lu, bd, N, m, i));
+            unrolled!(N; i => backward_row(lu, bd, N, m, N - 1 - i));
         }
         if all_finite(bd) { Ok(()) } else { Err(Error::Singular { system }) }
     }
