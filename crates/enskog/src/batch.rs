@@ -436,12 +436,12 @@ fn load_state(ws: &mut Workspace, mixture: &Mixture, input: &BatchInput<'_>, k: 
     }
     let t = input.temperature[k];
     crate::mixture::check_positive(|| format!("state {k}: temperature"), t)?;
-    let c = mixture.dimension().ball_volume_factor();
-    let di = mixture.dimension().get() as i32;
+    let d = mixture.dimension();
+    let c = d.ball_volume_factor();
     let mut phi = 0.0;
     let mut any = false;
     for i in 0..s {
-        let sigma_d = p.diameter[i].powi(di);
+        let sigma_d = crate::mixture::power_d(d, p.diameter[i]);
         let (n_i, field) = match input.densities {
             Densities::Number(v) => (v.get(k, i), "number_density"),
             Densities::VolumeFraction(v) => (v.get(k, i) / (c * sigma_d), "volume_fraction"),

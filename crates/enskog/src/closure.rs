@@ -163,17 +163,24 @@ impl Workspace {
     /// Writes the last result into a batch record laid out by [`crate::batch::Layout`] (the order of
     /// [`crate::batch::Quantity::ALL`]).
     pub fn write_record(&self, record: &mut [f64]) {
+        crate::with_size!(self.pairs.s, S => self.write_record_sized::<S>(record))
+    }
+
+    /// [`Workspace::write_record`] with compile-time lengths for s = S (0: any s), so that the
+    /// copies are inline moves rather than `memcpy` calls.
+    fn write_record_sized<const S: usize>(&self, record: &mut [f64]) {
+        let s = crate::linalg::sized::<S>(self.pairs.s);
         let (m, h, hcs) = (&self.mass, &self.heat, &self.hcs.hcs);
         let scalars = [hcs.zeta0, self.pressure, self.zeta_u.value, self.shear.total, self.bulk_viscosity];
         let mut out = Record(record);
-        out.put(&hcs.gamma);
+        out.put(&hcs.gamma[..s]);
         out.put(&scalars);
-        out.put(m.thermal_diffusion.as_slice());
-        out.put(m.mutual_diffusion.as_slice());
-        out.put(m.force_mobility.as_slice());
+        out.put(&m.thermal_diffusion.as_slice()[..s]);
+        out.put(&m.mutual_diffusion.as_slice()[..s * s]);
+        out.put(&m.force_mobility.as_slice()[..s * s]);
         out.put(&[h.conductivity()]);
-        out.put_sum(h.dufour_kinetic.as_slice(), h.dufour_collisional.as_slice());
-        out.put_sum(h.mobility_kinetic.as_slice(), h.mobility_collisional.as_slice());
+        out.put_sum(&h.dufour_kinetic.as_slice()[..s * s], &h.dufour_collisional.as_slice()[..s * s]);
+        out.put_sum(&h.mobility_kinetic.as_slice()[..s * s], &h.mobility_collisional.as_slice()[..s * s]);
     }
 
     /// The reference scales of the reduced forms (output.rs).
@@ -275,6 +282,7 @@ struct Record<'a>(&'a mut [f64]);
 
 impl Record<'_> {
     /// Appends `values`.
+    #[inline(always)]
     fn put(&mut self, values: &[f64]) {
         let (head, tail) = std::mem::take(&mut self.0).split_at_mut(values.len());
         head.copy_from_slice(values);
@@ -282,6 +290,7 @@ impl Record<'_> {
     }
 
     /// Appends a + b, element-wise.
+    #[inline(always)]
     fn put_sum(&mut self, a: &[f64], b: &[f64]) {
         let (head, tail) = std::mem::take(&mut self.0).split_at_mut(a.len());
         for ((o, x), y) in head.iter_mut().zip(a).zip(b) {

@@ -46,6 +46,15 @@ pub fn enskog_validity_limit(d: Dimension) -> f64 {
     }
 }
 
+/// σ^d by multiplication (no `powi` call with a run-time exponent).
+#[inline]
+pub(crate) fn power_d(d: Dimension, sigma: f64) -> f64 {
+    match d {
+        Dimension::Two => sigma * sigma,
+        Dimension::Three => sigma * sigma * sigma,
+    }
+}
+
 pub(crate) fn check_positive(field: impl FnOnce() -> String, value: f64) -> Result<f64, InputError> {
     if value.is_finite() && value > 0.0 { Ok(value) } else { Err(InputError::NotPositive { field: field(), value }) }
 }
@@ -154,12 +163,12 @@ impl Mixture {
 
     /// Number density of species i from its volume fraction, n_i = φ_i/(c_d σ_i^d) (spec §1).
     pub fn number_density_from_volume_fraction(&self, i: usize, phi_i: f64) -> f64 {
-        phi_i / (self.dimension.ball_volume_factor() * self.species[i].diameter.powi(self.dimension.get() as i32))
+        phi_i / (self.dimension.ball_volume_factor() * power_d(self.dimension, self.species[i].diameter))
     }
 
     /// Volume fraction φ_i = c_d n_i σ_i^d of species i (spec §1).
     pub fn volume_fraction(&self, i: usize, n_i: f64) -> f64 {
-        self.dimension.ball_volume_factor() * n_i * self.species[i].diameter.powi(self.dimension.get() as i32)
+        self.dimension.ball_volume_factor() * n_i * power_d(self.dimension, self.species[i].diameter)
     }
 
     /// Validates a thermodynamic state: n_i ≥ 0 not all zero, T > 0, total φ < 1.
