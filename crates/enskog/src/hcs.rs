@@ -157,8 +157,78 @@ fn rate_coefficients<const S: usize>(p: &Pairs, coef: &mut [RateCoef]) {
 /// with `JAC` also the exact Jacobian ∂ζ_i/∂ln T_l (row-major), in the same pass: since
 /// ∂w/∂ln T_i = s_i/w, ∂t/∂ln T_i = −t and ∂t/∂ln T_j = t (spec §3.3),
 /// ∂ζ_ij/∂ln T_i = ζ_ij s_i/w² + wQt and ∂ζ_ij/∂ln T_j = ζ_ij s_j/w² − wQt, with 1/w² = 1/(2(s_i + s_j)).
+/// Up to s = 3 the pass runs over unordered pairs ([`rates_unordered`]): w_ij and 1/w_ij² are shared
+/// by (i, j) and (j, i) (one square root and one division per pair), and the self pairs have
+/// w_ii = 2√s_i, t_ii = 1, so that ζ_ii ∝ √s_i contributes ζ_ii/2 to ∂ζ_i/∂ln T_i. For larger s it
+/// runs over rows ([`rates_rows`]), whose accumulators stay in registers (the unordered pass, not
+/// unrolled there, cost ≈ +1k instructions per state at s = 5).
 #[inline(always)]
 fn rates_kernel<const S: usize, const JAC: bool>(
+    s: usize,
+    coef: &[RateCoef],
+    s_i: &[f64],
+    u: &[f64],
+    zeta: &mut [f64],
+    nu: &mut [f64],
+    jac: &mut [f64],
+) {
+    if sized::<S>(s) <= 3 {
+        rates_unordered::<S, JAC>(s, coef, s_i, u, zeta, nu, jac)
+    } else {
+        rates_rows::<S, JAC>(s, coef, s_i, u, zeta, nu, jac)
+    }
+}
+
+/// [`rates_kernel`] over unordered pairs (self pairs first).
+#[inline(always)]
+fn rates_unordered<const S: usize, const JAC: bool>(
+    s: usize,
+    coef: &[RateCoef],
+    s_i: &[f64],
+    u: &[f64],
+    zeta: &mut [f64],
+    nu: &mut [f64],
+    jac: &mut [f64],
+) {
+    let s = sized::<S>(s);
+    let (s_i, u, zeta, nu, coef) = (&s_i[..s], &u[..s], &mut zeta[..s], &mut nu[..s], &coef[..s * s]);
+    let jac: &mut [f64] = if JAC { &mut jac[..s * s] } else { &mut [] };
+    for i in 0..s {
+        let (z, scale, _) = coef[i * s + i].terms(2.0 * s_i[i].sqrt(), 1.0);
+        zeta[i] = z;
+        nu[i] = scale;
+        if JAC {
+            jac[i * s + i] = 0.5 * z;
+        }
+    }
+    for i in 0..s {
+        let (si, ui) = (s_i[i], u[i]);
+        for j in i + 1..s {
+            let (sj, uj) = (s_i[j], u[j]);
+            let (ij, ji) = (i * s + j, j * s + i);
+            let sum = si + sj;
+            let w = (2.0 * sum).sqrt();
+            let (z_ij, scale_ij, q_ij) = coef[ij].terms(w, sj * ui);
+            let (z_ji, scale_ji, q_ji) = coef[ji].terms(w, si * uj);
+            zeta[i] += z_ij;
+            zeta[j] += z_ji;
+            nu[i] += scale_ij;
+            nu[j] += scale_ji;
+            if JAC {
+                let h = 0.5 / sum;
+                let (a, b) = (z_ij * h, z_ji * h);
+                jac[i * s + i] += a * si + q_ij;
+                jac[ij] = a * sj - q_ij;
+                jac[j * s + j] += b * sj + q_ji;
+                jac[ji] = b * si - q_ji;
+            }
+        }
+    }
+}
+
+/// [`rates_kernel`] over the rows of ordered pairs.
+#[inline(always)]
+fn rates_rows<const S: usize, const JAC: bool>(
     s: usize,
     coef: &[RateCoef],
     s_i: &[f64],

@@ -596,33 +596,38 @@ fn transfer_coefficients(
     let (tx, ty, ct, dc) = (&mut tx[..s * s], &mut ty[..s * s], &mut ct[..s * s], &mut dc[..s * s]);
     let (y_lambda, x_colsum) = (&y_lambda[..s], &mut x_colsum[..s]);
     x_colsum.fill(0.0);
-    let mut lambda_c = 0.0;
+    // Σ_ij y_ij ρD_j^T/T and Σ_ij ct_ij T_j (times T at the end).
+    let (mut lambda_y, mut lambda_t) = (0.0, 0.0);
     for i in 0..s {
-        let (k2, k4_per) = (k2_per_n * n[i], 2.0 * c.b4 * n[i]);
         let y_scale = (d + 2.0) * t_i[i] / m[i];
-        // With −1/T², the factor of both density tables.
-        let density_f = -c.b3 / d * n[i] * g * s_i[i] * inv_t2;
+        // x_ij = (Π_ij/m_j)(2k⁽⁴⁾ + c_q μ_ji k⁽²⁾) = p_ij (x4 (1−α_ij)(μ_ij − μ_ji) + x2 μ_ji) with
+        // p_ij = 8Π_ij/m_j = (1+α_ij)σ_ij^dχ_ij μ_ij, and y_ij likewise (k⁽⁴⁾, k⁽²⁾ ∝ n_i).
+        let (x4, x2) = (0.5 * c.b4 * n[i], C_Q * k2_per_n * n[i] / 8.0);
+        let (y4, y2) = (0.25 * c.b4 * n[i] * y_scale, k2_per_n * n[i] * y_scale / 8.0);
+        // With −1/T², the factor of both density tables, times m_i: the weight of CP1_ij m_j and
+        // CT_ij/s_j is (Π_ij/m_j)σ_ij (density_f) n_j m_j/μ_ji = (p_ij/μ_ij) σ_ij (density_f m_i/8) n_j.
+        let density_f = -c.b3 / d * n[i] * g * s_i[i] * inv_t2 * m[i] / 8.0;
         for j in 0..s {
             let ij = i * s + j;
-            let (mu_ij, mu_ji) = (mu[ij], mu[j * s + i]);
+            let (mu_ij, mu_ji, a) = (mu[ij], mu[j * s + i], alpha[ij]);
             let dmu = mu_ij - mu_ji;
-            let k4 = k4_per * (1.0 - alpha[ij]) * dmu;
-            // Π_ij/m_j.
-            let pi_m = (1.0 + alpha[ij]) * mu_ij * sigma_d[ij] * chi[ij] / 8.0;
-            let x = pi_m * (2.0 * k4 + C_Q * mu_ji * k2);
-            let y = pi_m * (k4 - (mu_ij + dmu) * k2) * y_scale;
+            let am = (1.0 - a) * dmu;
+            let pa = (1.0 + a) * sigma_d[ij] * chi[ij];
+            let pm = pa * mu_ij;
+            let x = pm * (x4 * am + x2 * mu_ji);
+            let y = pm * (y4 * am - y2 * (mu_ij + dmu));
             tx[ij] = x;
             ty[ij] = y;
             x_colsum[j] += x;
-            // Density part: −weight·(−G_d(d+1)s_i/μ_ji)/T², then CP1_ij m_j and CT_ij/s_j
-            // (2μ_ji − 1 = −(μ_ij − μ_ji)).
+            // Density part: CP1_ij m_j and CT_ij/s_j (2μ_ji − 1 = −(μ_ij − μ_ji)).
             let (e, t, w) = (eps[ij], tt[ij], w[ij]);
-            let wg = pi_m * sigma[ij] * density_f * n[j] / mu_ji;
+            let wg = pa * sigma[ij] * density_f * n[j];
             let (two_mu, em) = (2.0 * mu_ji, -e * (1.0 + t) * dmu);
-            dc[ij] = wg * m[j] * w * (em + two_mu * (t - 1.0));
-            ct[ij] = wg / w * (3.0 * em + two_mu * (3.0 * t + 1.0));
-            lambda_c += y * y_lambda[j] + ct[ij] * t_i[j] * temp;
+            dc[ij] = wg * w * (em + two_mu * (t - 1.0));
+            ct[ij] = wg / (w * m[j]) * (3.0 * em + two_mu * (3.0 * t + 1.0));
+            lambda_y += y * y_lambda[j];
+            lambda_t += ct[ij] * t_i[j];
         }
     }
-    lambda_c
+    lambda_y + lambda_t * temp
 }
