@@ -18,7 +18,7 @@ pub struct ZetaU {
     /// e_i (s × 1).
     pub e: Mat,
     /// v_j = Σ_i (1−α_ij²) m_ij^red χ_ij σ_ij^(d−1) n_i n_j/w_ij, the weights of e_j s_j² in ζ_U1
-    /// (the first s), then 3s working rows of [`system`].
+    /// (the first s), then 5s² working entries of [`system`].
     rows: Vec<f64>,
     lu: Lu,
 }
@@ -26,7 +26,7 @@ pub struct ZetaU {
 impl ZetaU {
     /// Buffers for s species.
     pub fn new(s: usize) -> Self {
-        Self { value: 0.0, e: Mat::zeros(s, 1), rows: vec![0.0; 4 * s], lu: Lu::new(s) }
+        Self { value: 0.0, e: Mat::zeros(s, 1), rows: vec![0.0; s + 5 * s * s], lu: Lu::new(s) }
     }
 
     /// ζ_U = ζ_U0 + ζ_U1 (spec §7).
@@ -37,7 +37,7 @@ impl ZetaU {
     /// [`ZetaU::update`] for s = S known at compile time (S = 0: any s).
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        let (v, rows) = self.rows[..4 * s].split_at_mut(s);
+        let (v, rows) = self.rows[..s + 5 * s * s].split_at_mut(s);
         let (zeta_u0, n_total) = system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.e, v, rows);
         self.lu.factor("first-order cooling rate (e_i)")?;
         self.lu.solve(&mut self.e, "first-order cooling rate (e_i)")?;
@@ -47,6 +47,22 @@ impl ZetaU {
         self.value = zeta_u0 + zeta_u1;
         Ok(())
     }
+}
+
+/// The pair terms of [`system`] (spec §7; docs/theory.md §5) for ε, t, w of the pair and
+/// cs = n_jχσ^(d−1), csd = n_jχσ^d: the Z₁ term, the Z₂ term of Ψ without its constant, and the
+/// source term.
+#[inline(always)]
+fn pair_terms(e: f64, tij: f64, wij: f64, cs: f64, csd: f64, k1: &[f64; 3], k0: &[f64; 4]) -> [f64; 3] {
+    let tp = 1.0 + tij;
+    let x = e * tp;
+    let k2 = -(96.0 * tij + 120.0);
+    let k1 = (k1[2] * tij + k1[1]) * tij + k1[0];
+    let k0 = ((k0[3] * tij + k0[2]) * tij + k0[1]) * tij + k0[0];
+    let p1 = ((30.0 * x + k2) * x + k1) * x + k0;
+    let p2 = ((10.0 * x - 8.0) * x - 3.0) * x - 2.0;
+    let g = cs * e * wij / (tp * tp * tp);
+    [g * p1, g * tij * tij * p2, csd * e * e * (x - 2.0) * (5.0 * x - 6.0)]
 }
 
 /// The e_i system and ζ_U0 in one pass over the pairs (i, j); also the weights v_j of ζ_U1.
@@ -67,10 +83,12 @@ impl ZetaU {
 /// (seed Eq. 6.6c, second line, with ∫∫ f_i f_j S₂(c_j²) g³ = (3/2)G_d(d+1) n_in_j s_j²/w_ij and
 /// 𝓑₃G_d(d+1) = 2B; m_ij^red = m_i μ_ji).
 ///
-/// One row i at a time: the pair terms over j are written elementwise into working rows (so that
-/// the pass over j vectorises) and summed afterwards; the species sums of ζ_U0 and of the weights
-/// v_j are accumulated per column j and weighted by n_j at the end. (1−α_ij²)μ_ji = (1−α_ij)ε_ij.
-/// Returns (ζ_U0, n); `v` receives v_j, `rows` (3s) is scratch.
+/// The pair terms (see [`pair_terms`]) go elementwise into working tables and the sums are taken
+/// afterwards: for s = 4, 5 at compile time in one flat pass over the s² pairs (n_j from a per-pair
+/// copy), which LLVM vectorises across rows; otherwise one row i at a time (for s ≤ 3 the flat
+/// pass is below the vectoriser's minimum trip count, and for a run-time s it measured slower),
+/// with the species sums of ζ_U0 and of v_j accumulated per column j and weighted by n_j at the
+/// end. (1−α_ij²)μ_ji = (1−α_ij)ε_ij. Returns (ζ_U0, n); `v` receives v_j, `rows` (5s²) is scratch.
 #[allow(clippy::too_many_arguments)]
 fn system<const S: usize>(
     p: &Pairs,
@@ -97,44 +115,74 @@ fn system<const S: usize>(
     let psi = &mut psi.as_mut_slice()[..ss];
     let b = &mut b.as_mut_slice()[..s];
     let v = &mut v[..s];
-    // Per column j: Σ_i (1−α_ij²)μ_ji χ_ij σ_ij^d n_iT_i (ζ_U0), and the Z₁ and source terms of row i.
-    let (u0, rest) = rows[..3 * s].split_at_mut(s);
-    let (z1, src) = rest.split_at_mut(s);
-    v.fill(0.0);
-    u0.fill(0.0);
-    for i in 0..s {
-        let r = i * s..(i + 1) * s;
-        let (chi_i, sdm1_i, sd_i) = (&chi[r.clone()], &sigma_dm1[r.clone()], &sigma_d[r.clone()]);
-        let (eps_i, alpha_i, t_row, w_i) = (&eps[r.clone()], &alpha[r.clone()], &t[r.clone()], &w[r.clone()]);
-        let psi_i = &mut psi[r];
-        let (mi, niti) = (m[i] * n[i], n[i] * t_i[i]);
-        for j in 0..s {
-            let (e, tij, wij) = (eps_i[j], t_row[j], w_i[j]);
-            let tp = 1.0 + tij;
-            let x = e * tp;
-            let k2 = -(96.0 * tij + 120.0);
-            let k1 = (k1[2] * tij + k1[1]) * tij + k1[0];
-            let k0 = ((k0[3] * tij + k0[2]) * tij + k0[1]) * tij + k0[0];
-            let p1 = ((30.0 * x + k2) * x + k1) * x + k0;
-            let p2 = ((10.0 * x - 8.0) * x - 3.0) * x - 2.0;
-            let cs = chi_i[j] * sdm1_i[j];
-            let csd = chi_i[j] * sd_i[j];
-            let g = cs * n[j] * e * wij / (tp * tp * tp);
-            z1[j] = g * p1;
-            psi_i[j] = c_psi3 * g * tij * tij * p2;
-            src[j] = n[j] * csd * e * e * (x - 2.0) * (5.0 * x - 6.0);
-            let inel = (1.0 - alpha_i[j]) * e;
-            u0[j] += niti * inel * csd;
-            v[j] += mi * inel * cs / wij;
-        }
-        psi_i[i] += c_psi * z1.iter().sum::<f64>() - 1.5 * zeta0;
-        b[i] = c_b * src.iter().sum::<f64>();
-    }
     let (mut u0_sum, mut n_total) = (0.0, 0.0);
-    for j in 0..s {
-        u0_sum += u0[j] * n[j];
-        v[j] *= n[j];
-        n_total += n[j];
+    v.fill(0.0);
+    if flat_pass::<S>() {
+        // One flat pass over the pairs into tables, then the sums over the rows of the tables.
+        let (n_col, rest) = rows[..5 * ss].split_at_mut(ss);
+        let (z1, rest) = rest.split_at_mut(ss);
+        let (src, rest) = rest.split_at_mut(ss);
+        let (u0, vw) = rest.split_at_mut(ss);
+        for n_row in n_col.chunks_exact_mut(s) {
+            n_row.copy_from_slice(n);
+        }
+        for k in 0..ss {
+            let (cs, csd, nj) = (chi[k] * sigma_dm1[k], chi[k] * sigma_d[k], n_col[k]);
+            let [z, ps, sr] = pair_terms(eps[k], t[k], w[k], nj * cs, nj * csd, &k1, &k0);
+            (z1[k], psi[k], src[k]) = (z, c_psi3 * ps, sr);
+            let inel = (1.0 - alpha[k]) * eps[k];
+            u0[k] = nj * inel * csd;
+            vw[k] = inel * cs / w[k];
+        }
+        for i in 0..s {
+            let r = i * s..(i + 1) * s;
+            psi[i * s + i] += c_psi * z1[r.clone()].iter().sum::<f64>() - 1.5 * zeta0;
+            b[i] = c_b * src[r.clone()].iter().sum::<f64>();
+            u0_sum += n[i] * t_i[i] * u0[r.clone()].iter().sum::<f64>();
+            let mi = m[i] * n[i];
+            for (v, &x) in v.iter_mut().zip(&vw[r]) {
+                *v += mi * x;
+            }
+            n_total += n[i];
+        }
+        for (v, &nj) in v.iter_mut().zip(n) {
+            *v *= nj;
+        }
+    } else {
+        // One row i at a time: the Z₁ and source terms of row i, and per column j the sums over i
+        // of ζ_U0 and of v_j (weighted by n_j at the end).
+        let (u0, rest) = rows[..3 * s].split_at_mut(s);
+        let (z1, src) = rest.split_at_mut(s);
+        u0.fill(0.0);
+        for i in 0..s {
+            let r = i * s..(i + 1) * s;
+            let (chi_i, sdm1_i, sd_i) = (&chi[r.clone()], &sigma_dm1[r.clone()], &sigma_d[r.clone()]);
+            let (eps_i, alpha_i, t_row, w_i) = (&eps[r.clone()], &alpha[r.clone()], &t[r.clone()], &w[r.clone()]);
+            let psi_i = &mut psi[r];
+            let (mi, niti) = (m[i] * n[i], n[i] * t_i[i]);
+            for j in 0..s {
+                let (cs, csd, nj) = (chi_i[j] * sdm1_i[j], chi_i[j] * sd_i[j], n[j]);
+                let [z, ps, sr] = pair_terms(eps_i[j], t_row[j], w_i[j], nj * cs, nj * csd, &k1, &k0);
+                (z1[j], psi_i[j], src[j]) = (z, c_psi3 * ps, sr);
+                let inel = (1.0 - alpha_i[j]) * eps_i[j];
+                u0[j] += niti * inel * csd;
+                v[j] += mi * inel * cs / w_i[j];
+            }
+            psi[i * s + i] += c_psi * z1.iter().sum::<f64>() - 1.5 * zeta0;
+            b[i] = c_b * src.iter().sum::<f64>();
+        }
+        for j in 0..s {
+            u0_sum += u0[j] * n[j];
+            v[j] *= n[j];
+            n_total += n[j];
+        }
     }
     (-(d + 2.0) / (d * n_total * p.temperature) * p.c.b4 * u0_sum, n_total)
+}
+
+/// Whether the pair passes of s = S species run as one flat pass over the s² pairs (s = 4, 5 at
+/// compile time) rather than row by row (see [`system`]).
+#[inline(always)]
+pub(crate) const fn flat_pass<const S: usize>() -> bool {
+    S == 4 || S == 5
 }

@@ -68,8 +68,8 @@ pub struct ShearViscosity {
     pub kinetic: f64,
     /// Collisional-transfer part η^c (seed Eq. f.20).
     pub collisional: f64,
-    /// v_j = Σ_i μ_ij(1+α_ij)χ_ij n_i σ_ij^d, the weights of η_j^k in η^c (the first s), then 2s
-    /// working rows of [`shear_system`].
+    /// v_j = Σ_i μ_ij(1+α_ij)χ_ij n_i σ_ij^d, the weights of η_j^k in η^c (the first s), then 5s²
+    /// working entries of [`shear_system`].
     weights: Vec<f64>,
     lu: Lu,
 }
@@ -82,7 +82,7 @@ impl ShearViscosity {
             kinetic_partial: Mat::zeros(s, 1),
             kinetic: 0.0,
             collisional: 0.0,
-            weights: vec![0.0; 3 * s],
+            weights: vec![0.0; s + 5 * s * s],
             lu: Lu::new(s),
         }
     }
@@ -97,7 +97,7 @@ impl ShearViscosity {
     /// [`ShearViscosity::update`] for s = S known at compile time (S = 0: any s).
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64, kappa: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        let (v, rows) = self.weights[..3 * s].split_at_mut(s);
+        let (v, rows) = self.weights[..s + 5 * s * s].split_at_mut(s);
         shear_system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.kinetic_partial, v, rows);
         self.lu.factor("shear viscosity (η_i^k)")?;
         self.lu.solve(&mut self.kinetic_partial, "shear viscosity (η_i^k)")?;
@@ -120,8 +120,10 @@ impl ShearViscosity {
 ///
 /// Source r_i^η = n_iT_i − (√π B/(d(d+2))) Σ_j n_in_jχ_ijσ_ij^d T_i ε_ij [4 − 3ε_ij(1+t_ij)].
 ///
-/// One row i at a time: the pair terms over j are written elementwise (into τ, v and the working
-/// rows `rows`, 2s) so that the pass over j vectorises, and the row sums are taken afterwards.
+/// The pair terms (see [`shear_terms`]) go elementwise into τ and working tables and the row sums
+/// are taken afterwards: for s = 4, 5 at compile time in one flat pass over the s² pairs (n_j, m_j
+/// from per-pair copies), which LLVM vectorises across rows, then the row factors of τ; otherwise
+/// one row i at a time (see [`crate::transport::cooling`]'s `flat_pass`).
 fn shear_system<const S: usize>(
     p: &Pairs,
     th: &Thermal,
@@ -144,28 +146,66 @@ fn shear_system<const S: usize>(
     let tau = &mut tau.as_mut_slice()[..ss];
     let src = &mut r.as_mut_slice()[..s];
     let weights = &mut weights[..s];
-    let (diag, coll) = rows[..2 * s].split_at_mut(s);
     weights.fill(0.0);
-    for i in 0..s {
-        let r = i * s..(i + 1) * s;
-        let (chi_i, sdm1_i, sd_i) = (&chi[r.clone()], &sigma_dm1[r.clone()], &sigma_d[r.clone()]);
-        let (eps_i, mu_i, alpha_i, t_row, w_i) =
-            (&eps[r.clone()], &mu[r.clone()], &alpha[r.clone()], &t[r.clone()], &w[r.clone()]);
-        let tau_i = &mut tau[r];
-        let ni = n[i];
-        let ci = c * s_i[i];
-        let cm = -ci * ni * m[i];
-        for j in 0..s {
-            let (e, tij) = (eps_i[j], t_row[j]);
-            let x3 = 3.0 * e * (1.0 + tij);
-            let g = chi_i[j] * sdm1_i[j] * e / w_i[j];
-            diag[j] = n[j] * g * (k_t * tij + k_diag - x3);
-            tau_i[j] = cm * g / m[j] * (x3 - 2.0);
-            let cs = chi_i[j] * sd_i[j];
-            coll[j] = n[j] * cs * e * (4.0 - x3);
-            weights[j] += mu_i[j] * (1.0 + alpha_i[j]) * cs * ni;
+    if super::cooling::flat_pass::<S>() {
+        let (n_col, rest) = rows[..5 * ss].split_at_mut(ss);
+        let (m_col, rest) = rest.split_at_mut(ss);
+        let (diag, rest) = rest.split_at_mut(ss);
+        let (coll, wt) = rest.split_at_mut(ss);
+        for (n_row, m_row) in n_col.chunks_exact_mut(s).zip(m_col.chunks_exact_mut(s)) {
+            n_row.copy_from_slice(n);
+            m_row.copy_from_slice(m);
         }
-        tau_i[i] += ci * diag.iter().sum::<f64>() - 0.5 * zeta0;
-        src[i] = ni * t_i[i] * (1.0 - c_r * coll.iter().sum::<f64>());
+        // τ_ij/(−c s_i n_i m_i), then the row factors.
+        for k in 0..ss {
+            let cs = chi[k] * sigma_d[k];
+            let [dg, tu, cl] = shear_terms(eps[k], t[k], w[k], chi[k] * sigma_dm1[k], cs, k_t, k_diag);
+            (diag[k], tau[k], coll[k]) = (n_col[k] * dg, tu / m_col[k], n_col[k] * cl);
+            wt[k] = mu[k] * (1.0 + alpha[k]) * cs;
+        }
+        for i in 0..s {
+            let r = i * s..(i + 1) * s;
+            let (ni, ci) = (n[i], c * s_i[i]);
+            let cm = -ci * ni * m[i];
+            let tau_i = &mut tau[r.clone()];
+            for x in tau_i.iter_mut() {
+                *x *= cm;
+            }
+            tau_i[i] += ci * diag[r.clone()].iter().sum::<f64>() - 0.5 * zeta0;
+            src[i] = ni * t_i[i] * (1.0 - c_r * coll[r.clone()].iter().sum::<f64>());
+            for (v, &x) in weights.iter_mut().zip(&wt[r]) {
+                *v += ni * x;
+            }
+        }
+    } else {
+        let (diag, coll) = rows[..2 * s].split_at_mut(s);
+        for i in 0..s {
+            let r = i * s..(i + 1) * s;
+            let (chi_i, sdm1_i, sd_i) = (&chi[r.clone()], &sigma_dm1[r.clone()], &sigma_d[r.clone()]);
+            let (eps_i, mu_i, alpha_i, t_row, w_i) =
+                (&eps[r.clone()], &mu[r.clone()], &alpha[r.clone()], &t[r.clone()], &w[r.clone()]);
+            let tau_i = &mut tau[r];
+            let ni = n[i];
+            let ci = c * s_i[i];
+            let cm = -ci * ni * m[i];
+            for j in 0..s {
+                let cs = chi_i[j] * sd_i[j];
+                let [dg, tu, cl] = shear_terms(eps_i[j], t_row[j], w_i[j], chi_i[j] * sdm1_i[j], cs, k_t, k_diag);
+                (diag[j], tau_i[j], coll[j]) = (n[j] * dg, cm * tu / m[j], n[j] * cl);
+                weights[j] += mu_i[j] * (1.0 + alpha_i[j]) * cs * ni;
+            }
+            tau_i[i] += ci * diag.iter().sum::<f64>() - 0.5 * zeta0;
+            src[i] = ni * t_i[i] * (1.0 - c_r * coll.iter().sum::<f64>());
+        }
     }
+}
+
+/// The pair terms of [`shear_system`] (spec §6.1) for the pair (i, j), without the factors n_j (diagonal sum,
+/// source) and −c s_i n_i m_i/m_j (τ_ij), for cs₁ = χσ^(d−1), cs = χσ^d: with g = cs₁ε/w and
+/// x₃ = 3ε(1+t), [g(2(d+2)t + 2d + 6 − x₃), g(x₃ − 2), cs ε(4 − x₃)].
+#[inline(always)]
+fn shear_terms(e: f64, tij: f64, wij: f64, cs1: f64, cs: f64, k_t: f64, k_diag: f64) -> [f64; 3] {
+    let x3 = 3.0 * e * (1.0 + tij);
+    let g = cs1 * e / wij;
+    [g * (k_t * tij + k_diag - x3), g * (x3 - 2.0), cs * e * (4.0 - x3)]
 }
