@@ -4,8 +4,11 @@
 
 For every cell of OUTPUT, the state it printed (volume fractions and temperature, 17 significant
 digits, so exactly the doubles it used) is written as an input of `enskog eval` with the mixture of
-examples/binary-glass-steel.json; each printed output must match the CLI's JSON within 1e-14
-(relative), and a cell that failed must fail in the CLI with the same message. Prints
+examples/binary-glass-steel.json; each printed output must match the CLI's JSON within 1e-11
+(relative), and a cell that failed must fail in the CLI with the same message. The tolerance is
+that of the HCS solver, not round-off: the example warm-starts each cell from the previous step's
+ratios while the CLI starts from γ_i = 1, and the two iterations stop at different points inside
+the solver's tolerance (scaled residual 1e-12); the outputs then differ by up to ~1e-13. Prints
 "N passed, M failed" and exits non-zero if any check failed.
 """
 
@@ -16,7 +19,7 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-RTOL = 1e-14
+RTOL = 1e-11
 
 
 def flat(value):
