@@ -178,11 +178,6 @@ impl Mat {
     pub fn to_rows(&self, factor: f64) -> Vec<Vec<f64>> {
         (0..self.rows).map(|i| self.row(i).iter().map(|x| x * factor).collect()).collect()
     }
-
-    /// Whether every entry is finite.
-    pub fn is_finite(&self) -> bool {
-        self.data.iter().all(|x| x.is_finite())
-    }
 }
 
 impl Index<(usize, usize)> for Mat {
@@ -197,23 +192,6 @@ impl IndexMut<(usize, usize)> for Mat {
     #[inline]
     fn index_mut(&mut self, (i, j): (usize, usize)) -> &mut f64 {
         &mut self.data[i * self.cols + j]
-    }
-}
-
-/// out = a · b (out must not alias a or b), in i-k-j order over contiguous rows.
-pub fn matmul_into(a: &Mat, b: &Mat, out: &mut Mat) {
-    out.fill(0.0);
-    let m = b.cols;
-    for i in 0..a.rows {
-        let row_out = &mut out.data[i * m..(i + 1) * m];
-        for k in 0..a.cols {
-            let aik = a.data[i * a.cols + k];
-            if aik != 0.0 {
-                for (o, x) in row_out.iter_mut().zip(&b.data[k * m..(k + 1) * m]) {
-                    *o += aik * x;
-                }
-            }
-        }
     }
 }
 
@@ -319,12 +297,15 @@ impl Lu {
         Self { a: Mat::zeros(n, n), piv: vec![0; n] }
     }
 
-    /// Loads m + shift·I into the factorisation buffer (the Sonine operators ν ± cζ⁽⁰⁾, γ − cζ⁽⁰⁾).
-    pub fn load_shifted(&mut self, m: &Mat, shift: f64) {
-        let n = self.a.rows;
-        self.a.data.copy_from_slice(&m.data);
+    /// Loads m + shift·I into the factorisation buffer (the Sonine operators ν ± cζ⁽⁰⁾, γ − cζ⁽⁰⁾);
+    /// `N` is the size when the caller knows it at compile time (0: any), as in [`with_size!`].
+    #[inline(always)]
+    pub fn load_shifted<const N: usize>(&mut self, m: &Mat, shift: f64) {
+        let n = sized::<N>(self.a.rows);
+        let a = &mut self.a.data[..n * n];
+        a.copy_from_slice(&m.data[..n * n]);
         for i in 0..n {
-            self.a.data[i * n + i] += shift;
+            a[i * n + i] += shift;
         }
     }
 
@@ -430,23 +411,6 @@ impl Lu {
             *x0 = (*x0 - u01 * *x1) * inv00;
         }
         if all_finite(&b.data[..2 * m]) { Ok(()) } else { Err(Error::Singular { system }) }
-    }
-
-    /// Factorises the held matrix with `row` replaced by the mass-flux constraint Σ_i X_i = 0
-    /// (spec §14.1), for right-hand sides whose `row` entries are then set to 0 by
-    /// [`Lu::solve_constrained`]. The operators of the mass-flux systems have column sums −cζ⁽⁰⁾
-    /// (Σ_i ν_ij = 0), so the equations imply the constraint when ζ⁽⁰⁾ > 0 and are singular at ζ⁽⁰⁾ = 0;
-    /// with one equation replaced by the constraint the system is equivalent and regular for every α
-    /// (given Σ_i B_ij = 0). `row` should be a species with n_row > 0.
-    pub fn factor_constrained(&mut self, row: usize, system: &'static str) -> Result<(), Error> {
-        self.a.row_mut(row).fill(1.0);
-        self.factor(system)
-    }
-
-    /// Solves the constrained system of [`Lu::factor_constrained`] in place.
-    pub fn solve_constrained(&self, row: usize, b: &mut Mat, system: &'static str) -> Result<(), Error> {
-        b.row_mut(row).fill(0.0);
-        self.solve(b, system)
     }
 }
 

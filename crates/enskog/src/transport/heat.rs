@@ -141,7 +141,7 @@ impl HeatFlux {
         let s = sized::<S>(p.s);
         let rho = p.rho();
         let lambda_c_rest = self.pair_terms::<S>(s, p, th, zeta0, rho, mass);
-        self.solve_conductivity(s, p, th, zeta0, lambda_c_rest)?;
+        self.solve_conductivity::<S>(s, p, th, zeta0, lambda_c_rest)?;
         self.mobility_and_dufour::<S>(s, p, th, zeta0, rho, mass, der, nonuniform)
     }
 
@@ -225,9 +225,17 @@ impl HeatFlux {
     /// C^T_ip = (𝓑₃/d)n_in_p CT_ip. The right-hand side and every term of λ^c but
     /// Σ_ip x_ip λ^k_p = Σ_p (Σ_i x_ip) λ^k_p come from [`HeatFlux::pair_terms`] (`rest`).
     #[inline(always)]
-    fn solve_conductivity(&mut self, s: usize, p: &Pairs, th: &Thermal, zeta0: f64, rest: f64) -> Result<(), Error> {
+    fn solve_conductivity<const S: usize>(
+        &mut self,
+        s: usize,
+        p: &Pairs,
+        th: &Thermal,
+        zeta0: f64,
+        rest: f64,
+    ) -> Result<(), Error> {
         let h = (p.c.d + 2.0) / 2.0;
-        factor_shifted(&mut self.lu, &self.tables.gamma, s, 2.0, zeta0, "thermal conductivity (λ_i)")?;
+        self.lu.load_shifted::<S>(&self.tables.gamma, -2.0 * zeta0);
+        self.lu.factor("thermal conductivity (λ_i)")?;
         self.lu.solve(&mut self.lambda_bar, "thermal conductivity (λ_i)")?;
         let (lb, lk) = (&self.lambda_bar.as_slice()[..s], &mut self.conductivity_partial.as_mut_slice()[..s]);
         let (s_i, y, x_colsum) = (&th.s_i[..s], &self.y_lambda[..s], &self.x_colsum[..s]);
@@ -319,9 +327,11 @@ impl HeatFlux {
             }
         }
         add_products::<S, 2>(s, [(kst, n_dt), (omega, y)], rq);
-        factor_shifted(&mut self.lu, &tb.gamma, s, 0.5, zeta0, "thermal mobility (L_ij)")?;
+        self.lu.load_shifted::<S>(&tb.gamma, -0.5 * zeta0);
+        self.lu.factor("thermal mobility (L_ij)")?;
         self.lu.solve(&mut self.mobility_kinetic, "thermal mobility (L_ij)")?;
-        factor_shifted(&mut self.lu, &tb.gamma, s, 1.5, zeta0, "Dufour coefficients (D_q,ij)")?;
+        self.lu.load_shifted::<S>(&tb.gamma, -1.5 * zeta0);
+        self.lu.factor("Dufour coefficients (D_q,ij)")?;
         self.lu.solve(&mut self.dufour_kinetic, "Dufour coefficients (D_q,ij)")?;
         let (lk, dk) =
             (&mut self.mobility_kinetic.as_mut_slice()[..s * s], &mut self.dufour_kinetic.as_mut_slice()[..s * s]);
@@ -380,17 +390,6 @@ impl DufourSource<'_> {
             }
         }
     }
-}
-
-/// Loads γ − cζ⁽⁰⁾ I into `lu` and factorises it.
-#[inline(always)]
-fn factor_shifted(lu: &mut Lu, gamma: &Mat, s: usize, c: f64, zeta0: f64, system: &'static str) -> Result<(), Error> {
-    let a = &mut lu.matrix().as_mut_slice()[..s * s];
-    a.copy_from_slice(&gamma.as_slice()[..s * s]);
-    for i in 0..s {
-        a[i * s + i] -= c * zeta0;
-    }
-    lu.factor(system)
 }
 
 /// Σ_k a_k b_k with two partial sums (the short dot products of this module).

@@ -100,16 +100,8 @@ impl MassFlux {
             }
         }
         let (m, n) = (&p.m[..s], &p.n[..s]);
-        // ρ, and the species of largest ρ_i (as `Pairs::heaviest_component`), whose equation the
-        // constraint Σ_i X_i = 0 replaces.
-        let (mut rho, mut constrained, mut rho_max) = (0.0, 0, m[0] * n[0]);
-        for (i, (&mi, &ni)) in m.iter().zip(n).enumerate() {
-            let rho_i = mi * ni;
-            rho += rho_i;
-            if rho_i > rho_max {
-                (constrained, rho_max) = (i, rho_i);
-            }
-        }
+        // The species of largest ρ_i, whose equation the constraint Σ_i X_i = 0 replaces.
+        let (rho, constrained) = (p.rho(), p.heaviest_component());
         let p_i = &self.partial_pressure[..s];
         let pressure: f64 = p_i.iter().sum();
 
@@ -166,20 +158,15 @@ impl MassFlux {
 }
 
 /// Loads ν + shift·I into the factorisation buffer with row `constrained` replaced by the
-/// constraint Σ_i X_i = 0 (all ones; spec §14.1) — the operator of [`Lu::factor_constrained`],
-/// written for s = S known at compile time; the right-hand sides then get 0 in that row (as
-/// [`Lu::solve_constrained`] does). The operators have column sums shift (Σ_i ν_ij = 0), so the
-/// equations imply the constraint when shift ≠ 0 and are singular at ζ⁽⁰⁾ = 0; with one equation
-/// replaced the system is equivalent and regular for every α.
+/// constraint Σ_i X_i = 0 (all ones; spec §14.1); the right-hand sides then get 0 in that row. The
+/// operators have column sums shift (Σ_i ν_ij = 0), so the equations imply the constraint when
+/// shift ≠ 0 and are singular at ζ⁽⁰⁾ = 0; with one equation replaced the system is equivalent and
+/// regular for every α (given Σ_i B_ij = 0). `constrained` should be a species with n > 0.
 #[inline(always)]
 fn load_constrained<const S: usize>(lu: &mut Lu, nu: &Mat, shift: f64, constrained: usize) {
     let s = sized::<S>(nu.rows());
-    let (nu, a) = (&nu.as_slice()[..s * s], &mut lu.matrix().as_mut_slice()[..s * s]);
-    a.copy_from_slice(nu);
-    for i in 0..s {
-        a[i * s + i] += shift;
-    }
-    row_mut(a, constrained, s).fill(1.0);
+    lu.load_shifted::<S>(nu, shift);
+    row_mut(&mut lu.matrix().as_mut_slice()[..s * s], constrained, s).fill(1.0);
 }
 
 /// Row i (length s) of an s × s row-major pair table.
