@@ -141,6 +141,8 @@ impl Nonuniform {
             row[ii] = (0..s).filter(|&l| l != i).fold(0.0, |sum, l| sum + w(l));
         }
         if m == 1 {
+            // s = 2: the 1 × 1 system by one division (routing it through `Lu` costs ≈ 110
+            // instructions per state in dispatch and call frames).
             let pivot = lap[0];
             if pivot == 0.0 || !pivot.is_finite() {
                 return Err(Error::Singular { system: SYSTEM });
@@ -148,7 +150,7 @@ impl Nonuniform {
             for x in rhs.iter_mut() {
                 *x /= pivot;
             }
-            if !rhs.iter().all(|x| x.is_finite()) {
+            if !crate::linalg::all_finite(rhs) {
                 return Err(Error::Singular { system: SYSTEM });
             }
         } else {
