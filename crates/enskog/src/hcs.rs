@@ -723,11 +723,11 @@ impl HcsSolver {
         }
         if refactor {
             reduced_matrix::<S>(s, jac, r, self.lu.matrix().as_mut_slice());
-            if self.lu.factor("HCS Newton").is_err() {
+            if self.lu.factor_reduced::<S>("HCS Newton").is_err() {
                 return false;
             }
         }
-        if self.lu.solve(&mut self.rhs, "HCS Newton").is_err() {
+        if self.lu.solve_reduced::<S>(&mut self.rhs, "HCS Newton").is_err() {
             return false;
         }
         let (step, rhs) = (&mut self.step[..s], &self.rhs.as_slice()[..m]);
@@ -988,9 +988,9 @@ impl HcsDerivatives {
                 }
                 last[a] = jn_r[m] - jn_k[m];
             }
-            self.lu.factor(SYSTEM)?;
-            self.lu.solve(&mut self.rhs, SYSTEM)?;
-            self.lu.solve(&mut self.rhs_last, SYSTEM)?;
+            self.lu.factor_reduced::<S>(SYSTEM)?;
+            self.lu.solve_reduced::<S>(&mut self.rhs, SYSTEM)?;
+            self.lu.solve_reduced::<S>(&mut self.rhs_last, SYSTEM)?;
             let (v, last) = (&self.rhs.as_slice()[..m * m], &self.rhs_last.as_slice()[..m]);
             // v_lj into the rows l ≠ r of dt, and the sum over l of a_j.
             let (before, rest) = dt.split_at_mut(r * s);

@@ -196,10 +196,17 @@ impl IndexMut<(usize, usize)> for Mat {
 }
 
 /// Whether every value is finite (x − x is 0 for finite x and NaN otherwise; no early exit, so the
-/// loop has no branch per value).
+/// loop has no branch per value; for long slices, such as a batch record, four independent sums,
+/// which the compiler packs in pairs).
 #[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
 pub(crate) fn all_finite(values: &[f64]) -> bool {
-    values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
+    if values.len() < 16 {
+        return values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0;
+    }
+    let chunks = values.chunks_exact(4);
+    let tail = chunks.remainder().iter().fold(0.0, |acc, &x| acc + (x - x));
+    let acc = chunks.fold([0.0; 4], |acc, c| std::array::from_fn(|k| acc[k] + (c[k] - c[k])));
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail == 0.0
 }
 
 /// `$body` for `$k` = 0, 1, …, N − 1 with each `$k` a literal (N ≤ 12, a compile-time size), so that
@@ -314,10 +321,17 @@ impl Lu {
         &mut self.a
     }
 
-    /// Factorises the matrix held; a zero or non-finite pivot is `Error::Singular`.
-    #[inline]
-    pub fn factor(&mut self, system: &'static str) -> Result<(), Error> {
-        with_lu_size!(self.a.rows, N => self.factor_sized::<N>(system))
+    /// Factorises the matrix held; a zero or non-finite pivot is `Error::Singular`. `N` is the size
+    /// when the caller knows it at compile time (0: any), as in [`Lu::load_shifted`]: the kernel is
+    /// then called directly (for n = 2 inlined), without the dispatch on the run-time size.
+    #[inline(always)]
+    pub fn factor<const N: usize>(&mut self, system: &'static str) -> Result<(), Error> {
+        debug_assert!(N == 0 || N == self.a.rows);
+        match N {
+            2 => self.factor_2x2(system),
+            1..=12 => self.factor_sized::<N>(system),
+            _ => with_lu_size!(self.a.rows, K => self.factor_sized::<K>(system)),
+        }
     }
 
     /// [`Lu::factor`] for n = N known at compile time (N = 0: any n), so that the small systems
@@ -342,14 +356,52 @@ impl Lu {
     }
 
     /// Solves A X = B in place for every column of `b` (after [`Lu::factor`]), by row operations on
-    /// contiguous rows of B; a non-finite result is `Error::Singular`.
-    #[inline]
-    pub fn solve(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
-        with_lu_size!(self.a.rows, N => match b.cols {
+    /// contiguous rows of B; a non-finite result is `Error::Singular`. `N` as in [`Lu::factor`].
+    #[inline(always)]
+    pub fn solve<const N: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
+        debug_assert!(N == 0 || N == self.a.rows);
+        match N {
+            2 => match b.cols {
+                1 => self.solve_2x2::<1>(b, system),
+                2 => self.solve_2x2::<2>(b, system),
+                _ => self.solve_2x2::<0>(b, system),
+            },
+            1..=12 => self.solve_columns::<N>(b, system),
+            _ => with_lu_size!(self.a.rows, K => self.solve_columns::<K>(b, system)),
+        }
+    }
+
+    /// [`Lu::factor`] for the (S − 1) × (S − 1) systems of an S-species kernel (S as in
+    /// [`with_size!`], 0: any), the size passed on at compile time.
+    #[inline(always)]
+    pub fn factor_reduced<const S: usize>(&mut self, system: &'static str) -> Result<(), Error> {
+        match S {
+            3 => self.factor::<2>(system),
+            4 => self.factor::<3>(system),
+            5 => self.factor::<4>(system),
+            _ => self.factor::<0>(system),
+        }
+    }
+
+    /// [`Lu::solve`] for the (S − 1) × (S − 1) systems, as [`Lu::factor_reduced`].
+    #[inline(always)]
+    pub fn solve_reduced<const S: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
+        match S {
+            3 => self.solve::<2>(b, system),
+            4 => self.solve::<3>(b, system),
+            5 => self.solve::<4>(b, system),
+            _ => self.solve::<0>(b, system),
+        }
+    }
+
+    /// [`Lu::solve`] for n = N (0: any) and the common column counts 1 and n at compile time.
+    #[inline(always)]
+    fn solve_columns<const N: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
+        match b.cols {
             1 => self.solve_sized::<N, 1>(b, system),
             m if m == N => self.solve_sized::<N, N>(b, system),
             _ => self.solve_sized::<N, 0>(b, system),
-        })
+        }
     }
 
     /// [`Lu::solve`] for n = N and m = M right-hand sides known at compile time (0: any).
@@ -382,6 +434,7 @@ impl Lu {
 
     /// [`Lu::factor`] for n = 2 (the binary mixtures' systems), the same elimination written out:
     /// pivot on the larger |a_00|, |a_10|, then l = a_10/a_00, u_11 = a_11 − l a_01.
+    #[inline(always)]
     fn factor_2x2(&mut self, system: &'static str) -> Result<(), Error> {
         let a: &mut [f64; 4] = (&mut self.a.data[..4]).try_into().expect("2 × 2");
         let swap = a[2].abs() > a[0].abs();
@@ -398,6 +451,7 @@ impl Lu {
 
     /// [`Lu::solve`] for n = 2 and M right-hand sides (0: any): swap, y_1 = b_1 − l b_0,
     /// x_1 = y_1/u_11, x_0 = (b_0 − u_01 x_1)/u_00.
+    #[inline(always)]
     fn solve_2x2<const M: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
         let m = sized::<M>(b.cols);
         let [u00, u01, l, u11] = [self.a.data[0], self.a.data[1], self.a.data[2], self.a.data[3]];
@@ -431,8 +485,8 @@ mod tests {
         b.set_with(|i, c| (0..n).map(|k| a[(i, k)] * x[(k, c)]).sum());
         let mut lu = Lu::new(n);
         lu.matrix().clone_from(&a);
-        lu.factor("test").unwrap();
-        lu.solve(&mut b, "test").unwrap();
+        lu.factor::<0>("test").unwrap();
+        lu.solve::<0>(&mut b, "test").unwrap();
         for (g, e) in b.data.iter().zip(&x.data) {
             assert!((g - e).abs() < 1e-14, "{g} vs {e}");
         }
@@ -442,6 +496,6 @@ mod tests {
     fn singular_matrix_is_an_error() {
         let mut lu = Lu::new(2);
         lu.matrix().set_with(|i, _| i as f64);
-        assert!(matches!(lu.factor("x"), Err(Error::Singular { system: "x" })));
+        assert!(matches!(lu.factor::<0>("x"), Err(Error::Singular { system: "x" })));
     }
 }

@@ -154,8 +154,8 @@ impl Nonuniform {
                 return Err(Error::Singular { system: SYSTEM });
             }
         } else {
-            self.lu.factor(SYSTEM)?;
-            self.lu.solve(&mut self.rhs, SYSTEM)?;
+            self.lu.factor_reduced::<S>(SYSTEM)?;
+            self.lu.solve_reduced::<S>(&mut self.rhs, SYSTEM)?;
         }
         let rhs = &self.rhs.as_slice()[..m * s];
         let a_by_j = &mut self.a_by_j[..s * s];
@@ -221,8 +221,8 @@ impl Nonuniform {
                 lhs[a * 4 + b] = f64::from(u8::from(a == b)) - cs;
             }
         }
-        self.lu4.factor(SYSTEM)?;
-        self.lu4.solve(&mut self.z, SYSTEM)?;
+        self.lu4.factor::<4>(SYSTEM)?;
+        self.lu4.solve::<4>(&mut self.z, SYSTEM)?;
         // a_i^(j) = Σ_q u_iq σ_j^q, u_iq = Σ_p σ_i^p Z_pq / d_i.
         let z = &self.z.as_slice()[..16];
         let u = &mut self.u[..4 * s];

@@ -107,18 +107,18 @@ impl MassFlux {
 
         // Thermal diffusion, spec §8.2: Σ_j (ν_ij − ζ⁽⁰⁾δ_ij) D_j^T = b_i^T, b_i^T = (p_i − (ρ_i/ρ)p)/ρ.
         load_constrained::<S>(&mut self.lu, &self.nu, -zeta0, constrained);
-        self.lu.factor("thermal diffusion (D_i^T)")?;
+        self.lu.factor::<S>("thermal diffusion (D_i^T)")?;
         let b_t = &mut self.thermal_diffusion.as_mut_slice()[..s];
         for (((b, &pi), &mi), &ni) in b_t.iter_mut().zip(p_i).zip(m).zip(n) {
             *b = (pi - mi * ni / rho * pressure) / rho;
         }
         b_t[constrained] = 0.0;
-        self.lu.solve(&mut self.thermal_diffusion, "thermal diffusion (D_i^T)")?;
+        self.lu.solve::<S>(&mut self.thermal_diffusion, "thermal diffusion (D_i^T)")?;
 
         // Mobility, spec §9: Σ_l (ν_il + ½ζ⁽⁰⁾δ_il) D_lj^F = −(ρ_i/m_j)(δ_ij − ρ_j/ρ)
         // = (ρ_i/ρ) n_j − δ_ij n_i.
         load_constrained::<S>(&mut self.lu, &self.nu, 0.5 * zeta0, constrained);
-        self.lu.factor("mobility (D_ij^F)")?;
+        self.lu.factor::<S>("mobility (D_ij^F)")?;
         let df = &mut self.force_mobility.as_mut_slice()[..s * s];
         for (i, df_i) in df.chunks_exact_mut(s).enumerate() {
             let x_i = m[i] * n[i] / rho;
@@ -128,12 +128,12 @@ impl MassFlux {
             df_i[i] -= n[i];
         }
         row_mut(df, constrained, s).fill(0.0);
-        self.lu.solve(&mut self.force_mobility, "mobility (D_ij^F)")?;
+        self.lu.solve::<S>(&mut self.force_mobility, "mobility (D_ij^F)")?;
 
         // Ordinary diffusion, spec §10.1, with X_lj = m_l D_lj:
         // Σ_l (ν_il − ½ζ⁽⁰⁾δ_il) X_lj = (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j D_i^T − (ρ/(d m_j)) M̃_ij, Σ_l X_lj = 0.
         load_constrained::<S>(&mut self.lu, &self.nu, -0.5 * zeta0, constrained);
-        self.lu.factor("ordinary diffusion (D_ij)")?;
+        self.lu.factor::<S>("ordinary diffusion (D_ij)")?;
         diffusion_rhs::<S>(
             p,
             der,
@@ -145,7 +145,7 @@ impl MassFlux {
             &mut self.mutual_diffusion,
         );
         row_mut(self.mutual_diffusion.as_mut_slice(), constrained, s).fill(0.0);
-        self.lu.solve(&mut self.mutual_diffusion, "ordinary diffusion (D_ij)")?;
+        self.lu.solve::<S>(&mut self.mutual_diffusion, "ordinary diffusion (D_ij)")?;
         let x = &mut self.mutual_diffusion.as_mut_slice()[..s * s];
         for (x_l, &ml) in x.chunks_exact_mut(s).zip(m) {
             let inv = 1.0 / ml;

@@ -99,8 +99,8 @@ impl ShearViscosity {
         let s = sized::<S>(p.s);
         let (v, rows) = self.weights[..s + 5 * s * s].split_at_mut(s);
         shear_system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.kinetic_partial, v, rows);
-        self.lu.factor("shear viscosity (η_i^k)")?;
-        self.lu.solve(&mut self.kinetic_partial, "shear viscosity (η_i^k)")?;
+        self.lu.factor::<S>("shear viscosity (η_i^k)")?;
+        self.lu.solve::<S>(&mut self.kinetic_partial, "shear viscosity (η_i^k)")?;
         let d = p.c.d;
         let eta = &self.kinetic_partial.as_slice()[..s];
         let coll: f64 = v.iter().zip(eta).map(|(v, e)| v * e).sum();
