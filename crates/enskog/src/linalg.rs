@@ -227,9 +227,11 @@ macro_rules! unrolled {
 
 /// Step k of the elimination with partial pivoting on the n × n row-major `a`: pivot search in
 /// column k, row swap, multipliers l_ik = a_ik/a_kk stored below the diagonal, and the update of
-/// the trailing block. A zero, infinite or NaN pivot is `Error::Singular`.
+/// the trailing block. The pivot is not checked here: a zero pivot before the last step makes the
+/// multipliers 0·∞ = NaN, and an infinite or NaN one stays in U or spreads NaN, so that one check
+/// of the finished factors ([`factors_regular`]) finds every such case.
 #[inline(always)]
-fn eliminate(a: &mut [f64], piv: &mut [usize], n: usize, k: usize, system: &'static str) -> Result<(), Error> {
+fn eliminate(a: &mut [f64], piv: &mut [usize], n: usize, k: usize) {
     let mut p = k;
     let mut best = a[k * n + k].abs();
     for i in k + 1..n {
@@ -238,10 +240,6 @@ fn eliminate(a: &mut [f64], piv: &mut [usize], n: usize, k: usize, system: &'sta
             best = v;
             p = i;
         }
-    }
-    // Rejects 0, ∞ and NaN in one comparison pair.
-    if !(best > 0.0 && best < f64::INFINITY) {
-        return Err(Error::Singular { system });
     }
     piv[k] = p;
     if p != k {
@@ -258,7 +256,13 @@ fn eliminate(a: &mut [f64], piv: &mut [usize], n: usize, k: usize, system: &'sta
             *x -= l * y;
         }
     }
-    Ok(())
+}
+
+/// Whether the factors of [`eliminate`] are those of a regular matrix: every entry finite and the
+/// last pivot non-zero (see [`eliminate`] for the earlier pivots).
+#[inline(always)]
+fn factors_regular(a: &[f64], n: usize) -> bool {
+    all_finite(a) && (n == 0 || a[n * n - 1] != 0.0)
 }
 
 /// Forward substitution, row i of the m-column B: B_i −= Σ_{k<i} l_ik B_k.
@@ -346,13 +350,13 @@ impl Lu {
         let piv = &mut self.piv[..n];
         if N == 0 {
             for k in 0..n {
-                eliminate(a, piv, n, k, system)?;
+                eliminate(a, piv, n, k);
             }
         } else {
             // Compile-time n: every step k is a literal, so every inner trip count is a constant.
-            unrolled!(N; k => eliminate(a, piv, N, k, system)?);
+            unrolled!(N; k => eliminate(a, piv, N, k));
         }
-        Ok(())
+        if factors_regular(a, n) { Ok(()) } else { Err(Error::Singular { system }) }
     }
 
     /// Solves A X = B in place for every column of `b` (after [`Lu::factor`]), by row operations on
@@ -490,6 +494,51 @@ mod tests {
         for (g, e) in b.data.iter().zip(&x.data) {
             assert!((g - e).abs() < 1e-14, "{g} vs {e}");
         }
+    }
+
+    /// Every way a factorisation can fail is caught by the one check of the finished factors: a zero
+    /// column at the first, a middle or the last step, a NaN or an infinite entry, at a compile-time
+    /// and at a run-time size.
+    #[test]
+    fn singular_and_non_finite_factors_are_errors() {
+        let n = 4;
+        let regular = |i: usize, j: usize| if i == j { 4.0 } else { 1.0 / (1.0 + (i + 2 * j) as f64) };
+        let mut cases: Vec<Mat> = Vec::new();
+        for col in 0..n {
+            let mut a = Mat::zeros(n, n);
+            a.set_with(|i, j| if j == col { 0.0 } else { regular(i, j) });
+            cases.push(a);
+        }
+        // Rank-deficient without a zero column: row 3 = row 0 + row 1.
+        let mut dependent = Mat::zeros(n, n);
+        dependent.set_with(|i, j| if i == 3 { regular(0, j) + regular(1, j) } else { regular(i, j) });
+        cases.push(dependent);
+        for bad in [f64::NAN, f64::INFINITY] {
+            let mut a = Mat::zeros(n, n);
+            a.set_with(|i, j| if (i, j) == (2, 1) { bad } else { regular(i, j) });
+            cases.push(a);
+        }
+        for a in &cases {
+            let mut lu = Lu::new(n);
+            lu.matrix().clone_from(a);
+            let compile_time = lu.factor::<4>("x");
+            lu.matrix().clone_from(a);
+            let run_time = lu.factor::<0>("x");
+            for result in [compile_time, run_time] {
+                match result {
+                    Err(Error::Singular { system: "x" }) => {}
+                    // Exact rank deficiency may round to a tiny non-zero pivot; the solve is then
+                    // the caller's to judge, but the factors must at least be finite.
+                    Ok(()) if a == &cases[n] => assert!(all_finite(lu.a.as_slice())),
+                    other => panic!("{other:?} for {a:?}"),
+                }
+            }
+        }
+        let mut ok = Mat::zeros(n, n);
+        ok.set_with(regular);
+        let mut lu = Lu::new(n);
+        lu.matrix().clone_from(&ok);
+        assert!(lu.factor::<4>("x").is_ok());
     }
 
     #[test]
