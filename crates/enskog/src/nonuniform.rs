@@ -72,6 +72,13 @@ impl Nonuniform {
         &self.gradient[start..start + self.s]
     }
 
+    /// The gauge potentials a_i^(j) of I_ilj = a_i^(j) − a_l^(j) (see [`Nonuniform::update`]), at
+    /// `[j*s + i]`: with the two-moment form of ∂χ/∂n they give G_ilj without the s³ table.
+    #[inline]
+    pub fn gauge_potentials(&self) -> &[f64] {
+        &self.a_by_j
+    }
+
     /// G_ilj for fixed j: the s × s block over (i, l), row-major (contiguous).
     #[inline]
     pub fn gradient_block(&self, j: usize) -> &[f64] {
