@@ -227,9 +227,10 @@ macro_rules! unrolled {
 
 /// Step k of the elimination with partial pivoting on the n × n row-major `a`: pivot search in
 /// column k, row swap, multipliers l_ik = a_ik/a_kk stored below the diagonal, and the update of
-/// the trailing block. The pivot is not checked here: a zero pivot before the last step makes the
-/// multipliers 0·∞ = NaN, and an infinite or NaN one stays in U or spreads NaN, so that one check
-/// of the finished factors ([`factors_regular`]) finds every such case.
+/// the trailing block. The pivot is not checked here: the pivot of step k stays at u_kk, so one
+/// check of the diagonal of the finished factors ([`factors_regular`]) gives the verdict a check at
+/// every step would. A non-finite entry off the pivots reaches a later pivot (through the
+/// multipliers, the trailing updates and 0·∞ = NaN), and the solve checks its result as well.
 #[inline(always)]
 fn eliminate(a: &mut [f64], piv: &mut [usize], n: usize, k: usize) {
     let mut p = k;
@@ -258,11 +259,19 @@ fn eliminate(a: &mut [f64], piv: &mut [usize], n: usize, k: usize) {
     }
 }
 
-/// Whether the factors of [`eliminate`] are those of a regular matrix: every entry finite and the
-/// last pivot non-zero (see [`eliminate`] for the earlier pivots).
+/// Whether the factors of [`eliminate`] are those of a regular matrix: every pivot u_kk finite and
+/// non-zero (one branch for all of them).
+#[allow(clippy::eq_op)] // u − u is NaN exactly when u is not finite.
 #[inline(always)]
 fn factors_regular(a: &[f64], n: usize) -> bool {
-    all_finite(a) && (n == 0 || a[n * n - 1] != 0.0)
+    // Σ (u − u) is 0 exactly when every u is finite (as in [`all_finite`]); min |u| > 0 when none is 0.
+    let (mut finite, mut smallest) = (0.0, f64::INFINITY);
+    for k in 0..n {
+        let u = a[k * (n + 1)];
+        finite += u - u;
+        smallest = smallest.min(u.abs());
+    }
+    finite == 0.0 && smallest > 0.0
 }
 
 /// Forward substitution, row i of the m-column B: B_i −= Σ_{k<i} l_ik B_k.
