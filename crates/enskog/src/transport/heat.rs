@@ -595,8 +595,6 @@ fn transfer_coefficients(
     let (tx, ty, ct, dc) = (&mut tx[..s * s], &mut ty[..s * s], &mut ct[..s * s], &mut dc[..s * s]);
     let (y_lambda, x_colsum) = (&y_lambda[..s], &mut x_colsum[..s]);
     x_colsum.fill(0.0);
-    // Σ_ij y_ij ρD_j^T/T and Σ_ij ct_ij T_j (times T at the end).
-    let (mut lambda_y, mut lambda_t) = (0.0, 0.0);
     for i in 0..s {
         let y_scale = (d + 2.0) * t_i[i] / m[i];
         // x_ij = (Π_ij/m_j)(2k⁽⁴⁾ + c_q μ_ji k⁽²⁾) = p_ij (x4 (1−α_ij)(μ_ij − μ_ji) + x2 μ_ji) with
@@ -624,8 +622,14 @@ fn transfer_coefficients(
             let (two_mu, em) = (2.0 * mu_ji, -e * (1.0 + t) * dmu);
             dc[ij] = wg * w * (em + two_mu * (t - 1.0));
             ct[ij] = wg / (w * m[j]) * (3.0 * em + two_mu * (3.0 * t + 1.0));
-            lambda_y += y * y_lambda[j];
-            lambda_t += ct[ij] * t_i[j];
+        }
+    }
+    // Σ_ij y_ij ρD_j^T/T and Σ_ij ct_ij T_j (times T at the end), from the finished tables.
+    let (mut lambda_y, mut lambda_t) = (0.0, 0.0);
+    for (ty_i, ct_i) in ty.chunks_exact(s).zip(ct.chunks_exact(s)) {
+        for j in 0..s {
+            lambda_y += ty_i[j] * y_lambda[j];
+            lambda_t += ct_i[j] * t_i[j];
         }
     }
     lambda_y + lambda_t * temp
