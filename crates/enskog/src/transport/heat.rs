@@ -15,8 +15,9 @@
 //! - enters its collisional transfer K_i[X^k, Y] (see [`PairTerms`]).
 //!
 //! Every pair factor is formed once per state ([`HeatFlux::pair_terms`]), and whatever is only
-//! needed summed is contracted on the spot: the whole right-hand side of the λ system and every
-//! part of λ^c but Σ_i K_i[λ^k, ·], which needs only the column sums of the transfer table. What
+//! needed summed is contracted in one pass over the finished tables: the whole right-hand side of
+//! the λ system and every part of λ^c but Σ_i K_i[λ^k, ·], which needs only the column sums of the
+//! transfer table. What
 //! remains O(s³) are the products of pair tables with the s × s coefficients of L and D_q (one
 //! kernel, [`add_products`], specialised for every s ≤ 12 like the LU kernels) and the gradient
 //! sum of the Dufour source ([`DufourSource`]).
@@ -147,8 +148,10 @@ impl HeatFlux {
 
     /// All pair factors of the state, in three passes over the pairs (i, j) (γ and ω, the Dufour
     /// kernels, the transfer and density tables: one fused pass needs more registers than there
-    /// are and is slower at s = 2), into the tables of [`PairTerms`] and the buffers: the λ right-hand side r^λ into `lambda_bar`, −C_ij/T² of
-    /// D_q^c into `dufour_collisional`, Σ_i x_ij into `x_colsum`. Returns the part of λ^c known
+    /// are and is slower at s = 2), into the tables of [`PairTerms`] and −C_ij/T² of D_q^c into
+    /// `dufour_collisional`; then every sum over a finished table in one pass ([`table_sums`]:
+    /// running sums in the pair passes cost ≈ 600 instructions per state at s = 5): the λ
+    /// right-hand side r^λ into `lambda_bar`, Σ_i x_ij into `x_colsum`. Returns the part of λ^c known
     /// before the λ solve, Σ_ij y_ij ρD_j^T/T − Σ_ij Π_ijσ_ijC^T_ij/T (see
     /// [`HeatFlux::solve_conductivity`]).
     ///
@@ -192,7 +195,8 @@ impl HeatFlux {
     /// r_i^λ = ((d+2)/2) n_iT_i²/(m_iT) + (3√πB/(2dT)) Σ_j n_in_jχ_ijσ_ij^d T_is_j ε_ij²[2ε_ij(1+t_ij) − 3]
     ///       − ((d+2)/2)(ρ n_iT_i²/(m_iT)) Σ_j (ω_ij − ζ⁽⁰⁾δ_ij)/(n_jT_j) D_j^T;
     ///
-    /// the collision sum is (1/(dT)) Σ_j K_ij[KST] T_j (the same summand) and the ω sum
+    /// the collision sum is (1/(dT)) Σ_j K_ij[KST] T_j = T Σ_j kst_ij T_j (the same summand, taken
+    /// from the `kst` table before its diagonal term) and the ω sum
     /// Σ_j (ω-drive)_ij ρD_j^T/T.
     #[inline(always)]
     fn pair_terms<const S: usize>(
@@ -212,12 +216,13 @@ impl HeatFlux {
         }
         let tb = &mut self.tables;
         let (rhs, y_lambda) = (&mut self.lambda_bar.as_mut_slice()[..s], &self.y_lambda[..s]);
-        sonine_operators(s, p, th, zeta0, y_lambda, tb.gamma.as_mut_slice(), tb.omega_drive.as_mut_slice(), rhs);
-        dufour_kernels(s, p, th, tb.ks1.as_mut_slice(), tb.kst.as_mut_slice(), rhs);
+        sonine_operators(s, p, th, zeta0, tb.gamma.as_mut_slice(), tb.omega_drive.as_mut_slice(), rhs);
+        dufour_kernels(s, p, th, tb.ks1.as_mut_slice(), tb.kst.as_mut_slice());
         let dc = self.dufour_collisional.as_mut_slice();
         let (tx, ty, ct) =
             (tb.transfer_x.as_mut_slice(), tb.transfer_y.as_mut_slice(), tb.c_temperature.as_mut_slice());
-        transfer_coefficients(s, p, th, y_lambda, tx, ty, ct, dc, &mut self.x_colsum)
+        transfer_coefficients(s, p, th, tx, ty, ct, dc);
+        table_sums(s, p, th, y_lambda, tb, rhs, &mut self.x_colsum)
     }
 
     /// λ (spec §11.2–§11.3): (γ − 2ζ⁽⁰⁾) λ̄ = r^λ, λ_i^k = λ̄_i + ((d+2)/2)(ρT_i/(m_iT)) D_i^T (Y = ρD^T/T
@@ -479,14 +484,13 @@ fn complete_kinetic(s: usize, h: f64, s_i: &[f64], y: &[f64], x: &mut [f64]) {
     }
 }
 
-/// γ, ω-drive and the λ right-hand side without its collision sum ([`HeatFlux::pair_terms`]).
+/// γ, ω-drive and the kinetic term ((d+2)/2) n_iT_i²/(m_iT) of the λ right-hand side ([`HeatFlux::pair_terms`]).
 #[inline(always)]
 fn sonine_operators(
     s: usize,
     p: &Pairs,
     th: &Thermal,
     zeta0: f64,
-    y_lambda: &[f64],
     gamma: &mut [f64],
     omega: &mut [f64],
     rhs: &mut [f64],
@@ -499,7 +503,7 @@ fn sonine_operators(
     let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
     let (eps, tt, w, chi, sigma_dm1) =
         (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s]);
-    let (gamma, omega, rhs, y_lambda) = (&mut gamma[..s * s], &mut omega[..s * s], &mut rhs[..s], &y_lambda[..s]);
+    let (gamma, omega, rhs) = (&mut gamma[..s * s], &mut omega[..s * s], &mut rhs[..s]);
     // The coefficients of P⁽¹⁾, P⁽³⁾ in u = 1+t, x = εu (see [`HeatFlux::pair_terms`]).
     let (a1, b1, c1) = (3.0 * d + 24.0, 6.0 * d + 12.0, 2.0 * d + 16.0);
     let (a3, b3) = (d + 2.0, 2.0 * d + 4.0);
@@ -507,7 +511,7 @@ fn sonine_operators(
         let drive = -h * t_i[i] * t_i[i] / m[i];
         let (g_diag_f, g_off_f) = (c_gamma * s_i[i], 3.0 * n[i] * m[i] * c_gamma * s_i[i]);
         let (w_diag_f, w_off_f) = (c_omega * s_i[i] * drive, c_omega * s_i[i] * drive * n[i]);
-        let (mut g_diag, mut a, mut r_lambda) = (0.0, 0.0, 0.0);
+        let (mut g_diag, mut a) = (0.0, 0.0);
         for j in 0..s {
             let ij = i * s + j;
             let (e, t) = (eps[ij], tt[ij]);
@@ -528,33 +532,28 @@ fn sonine_operators(
                 a += n[i] * b;
             } else {
                 omega[ij] = w_off_f * b / t_i[j];
-                r_lambda += omega[ij] * y_lambda[j];
             }
         }
         let ii = i * s + i;
         gamma[ii] += g_diag_f * g_diag;
         omega[ii] = (w_diag_f * a - zeta0 * drive) / t_i[i];
-        rhs[i] = h * n[i] * t_i[i] * t_i[i] / m[i] * inv_t + r_lambda + omega[ii] * y_lambda[i];
+        rhs[i] = h * n[i] * t_i[i] * t_i[i] / m[i] * inv_t;
     }
 }
 
 /// The Dufour tables `ks1` = K[KS1]/(dT²) and `kst` = K[KST]/(dT²) + δ_il ((d+2)/2) n_is_i/T² (see
-/// [`PairTerms`]), with the collision sum (1/(dT)) Σ_j K_ij[KST] T_j of r^λ added to `rhs`
-/// ([`HeatFlux::pair_terms`]).
+/// [`PairTerms`]), the diagonal term added later ([`table_sums`]).
 #[inline(always)]
-fn dufour_kernels(s: usize, p: &Pairs, th: &Thermal, ks1: &mut [f64], kst: &mut [f64], rhs: &mut [f64]) {
+fn dufour_kernels(s: usize, p: &Pairs, th: &Thermal, ks1: &mut [f64], kst: &mut [f64]) {
     let d = p.c.d;
-    let h = (d + 2.0) / 2.0;
     let c_k = 1.5 * p.c.sqrt_pi * p.c.b;
-    let (inv_dt, inv_t2, inv_dt2) =
-        (1.0 / (d * p.temperature), 1.0 / (p.temperature * p.temperature), 1.0 / (d * p.temperature * p.temperature));
+    let inv_dt2 = 1.0 / (d * p.temperature * p.temperature);
     let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
-    let (ks1, kst, rhs) = (&mut ks1[..s * s], &mut kst[..s * s], &mut rhs[..s]);
+    let (ks1, kst) = (&mut ks1[..s * s], &mut kst[..s * s]);
     let (chi, sigma_d, eps, tt) = (&p.chi[..s * s], &p.sigma_d[..s * s], &p.eps[..s * s], &th.t[..s * s]);
     for i in 0..s {
         let k_f = c_k * n[i] * t_i[i];
         let ks1_f = k_f * s_i[i] * inv_dt2;
-        let mut coll = 0.0;
         for j in 0..s {
             let ij = i * s + j;
             let e = eps[ij];
@@ -563,38 +562,30 @@ fn dufour_kernels(s: usize, p: &Pairs, th: &Thermal, ks1: &mut [f64], kst: &mut 
             let k_st = k * e / m[j] * (2.0 * eu - 3.0);
             ks1[ij] = ks1_f * k * (eu - 2.0) * (eu - 1.0);
             kst[ij] = k_f * inv_dt2 * k_st;
-            coll += k_st * t_i[j];
         }
-        kst[i * s + i] += h * n[i] * s_i[i] * inv_t2;
-        rhs[i] += k_f * inv_dt * coll;
     }
 }
 
-/// The transfer tables, the density part of D_q^c (into `dc`) and of λ^c (returned, with the
-/// transfer term in Y), and the column sums of x ([`HeatFlux::pair_terms`]).
+/// The transfer tables and the density part of D_q^c (into `dc`) ([`HeatFlux::pair_terms`]).
 #[inline(always)]
 fn transfer_coefficients(
     s: usize,
     p: &Pairs,
     th: &Thermal,
-    y_lambda: &[f64],
     tx: &mut [f64],
     ty: &mut [f64],
     ct: &mut [f64],
     dc: &mut [f64],
-    x_colsum: &mut [f64],
-) -> f64 {
+) {
     let c = &p.c;
     let d = c.d;
     let k2_per_n = 8.0 * c.b2 / (d + 2.0);
     let g = -c.g_d * (d + 1.0);
-    let (temp, inv_t2) = (p.temperature, 1.0 / (p.temperature * p.temperature));
+    let inv_t2 = 1.0 / (p.temperature * p.temperature);
     let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
     let (eps, tt, w, chi) = (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s]);
     let (mu, alpha, sigma, sigma_d) = (&p.mu[..s * s], &p.alpha[..s * s], &p.sigma[..s * s], &p.sigma_d[..s * s]);
     let (tx, ty, ct, dc) = (&mut tx[..s * s], &mut ty[..s * s], &mut ct[..s * s], &mut dc[..s * s]);
-    let (y_lambda, x_colsum) = (&y_lambda[..s], &mut x_colsum[..s]);
-    x_colsum.fill(0.0);
     for i in 0..s {
         let y_scale = (d + 2.0) * t_i[i] / m[i];
         // x_ij = (Π_ij/m_j)(2k⁽⁴⁾ + c_q μ_ji k⁽²⁾) = p_ij (x4 (1−α_ij)(μ_ij − μ_ji) + x2 μ_ji) with
@@ -615,7 +606,6 @@ fn transfer_coefficients(
             let y = pm * (y4 * am - y2 * (mu_ij + dmu));
             tx[ij] = x;
             ty[ij] = y;
-            x_colsum[j] += x;
             // Density part: CP1_ij m_j and CT_ij/s_j (2μ_ji − 1 = −(μ_ij − μ_ji)).
             let (e, t, w) = (eps[ij], tt[ij], w[ij]);
             let wg = pa * sigma[ij] * density_f * n[j];
@@ -624,13 +614,47 @@ fn transfer_coefficients(
             ct[ij] = wg / (w * m[j]) * (3.0 * em + two_mu * (3.0 * t + 1.0));
         }
     }
-    // Σ_ij y_ij ρD_j^T/T and Σ_ij ct_ij T_j (times T at the end), from the finished tables.
+}
+
+/// The sums over the finished tables that the λ system and λ^c need ([`HeatFlux::pair_terms`]),
+/// kept out of the pair passes (whose loops they would burden with running sums): the collision
+/// sum of r^λ, (1/(dT)) Σ_j K_ij[KST] T_j = T Σ_j kst_ij T_j, added to `rhs` before the kinetic term
+/// δ_ij ((d+2)/2) n_is_i/T² enters the diagonal of `kst`; the column sums Σ_i x_ij into `x_colsum`;
+/// and the returned part of λ^c, Σ_ij y_ij ρD_j^T/T + T Σ_ij ct_ij T_j.
+#[inline(always)]
+fn table_sums(
+    s: usize,
+    p: &Pairs,
+    th: &Thermal,
+    y_lambda: &[f64],
+    tb: &mut PairTerms,
+    rhs: &mut [f64],
+    x_colsum: &mut [f64],
+) -> f64 {
+    let temp = p.temperature;
+    let h_t2 = (p.c.d + 2.0) / 2.0 / (temp * temp);
+    let (n, t_i, s_i, y_lambda) = (&p.n[..s], &th.t_i[..s], &th.s_i[..s], &y_lambda[..s]);
+    let (rhs, x_colsum) = (&mut rhs[..s], &mut x_colsum[..s]);
+    let kst = &mut tb.kst.as_mut_slice()[..s * s];
+    let (tx, ty, ct) =
+        (&tb.transfer_x.as_slice()[..s * s], &tb.transfer_y.as_slice()[..s * s], &tb.c_temperature.as_slice()[..s * s]);
+    let omega = &tb.omega_drive.as_slice()[..s * s];
+    x_colsum.fill(0.0);
     let (mut lambda_y, mut lambda_t) = (0.0, 0.0);
-    for (ty_i, ct_i) in ty.chunks_exact(s).zip(ct.chunks_exact(s)) {
+    for i in 0..s {
+        let r = i * s..(i + 1) * s;
+        let (kst_i, tx_i, ty_i, ct_i) = (&mut kst[r.clone()], &tx[r.clone()], &ty[r.clone()], &ct[r.clone()]);
+        let omega_i = &omega[r];
+        let (mut coll, mut drive) = (0.0, 0.0);
         for j in 0..s {
+            coll += kst_i[j] * t_i[j];
+            drive += omega_i[j] * y_lambda[j];
+            x_colsum[j] += tx_i[j];
             lambda_y += ty_i[j] * y_lambda[j];
             lambda_t += ct_i[j] * t_i[j];
         }
+        rhs[i] += drive + temp * coll;
+        kst_i[i] += h_t2 * n[i] * s_i[i];
     }
     lambda_y + lambda_t * temp
 }
