@@ -511,7 +511,7 @@ fn sonine_operators(
         let drive = -h * t_i[i] * t_i[i] / m[i];
         let (g_diag_f, g_off_f) = (c_gamma * s_i[i], 3.0 * n[i] * m[i] * c_gamma * s_i[i]);
         let (w_diag_f, w_off_f) = (c_omega * s_i[i] * drive, c_omega * s_i[i] * drive * n[i]);
-        let (mut g_diag, mut a) = (0.0, 0.0);
+        let (mut g_diag, mut a, mut b_ii) = (0.0, 0.0, 0.0);
         for j in 0..s {
             let ij = i * s + j;
             let (e, t) = (eps[ij], tt[ij]);
@@ -528,13 +528,15 @@ fn sonine_operators(
             let p4 = x * (x4 - 9.0) + 3.0;
             a += n[j] * q * p3;
             let b = q * t * p4;
+            // Written for every j (no branch in the loop); the diagonal is overwritten below,
+            // where b_ii joins a_i (ω_ii = a_i + n_i b_ii).
+            omega[ij] = w_off_f * b / t_i[j];
             if i == j {
-                a += n[i] * b;
-            } else {
-                omega[ij] = w_off_f * b / t_i[j];
+                b_ii = b;
             }
         }
         let ii = i * s + i;
+        a += n[i] * b_ii;
         gamma[ii] += g_diag_f * g_diag;
         omega[ii] = (w_diag_f * a - zeta0 * drive) / t_i[i];
         rhs[i] = h * n[i] * t_i[i] * t_i[i] / m[i] * inv_t;
