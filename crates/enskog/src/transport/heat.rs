@@ -140,7 +140,8 @@ impl HeatFlux {
         nonuniform: &Nonuniform,
     ) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        let rho = p.rho();
+        // ρ = Σ_i m_in_i over the compile-time length (`Pairs::rho` runs a loop of run-time length).
+        let rho: f64 = p.m[..s].iter().zip(&p.n[..s]).map(|(m, n)| m * n).sum();
         let lambda_c_rest = self.pair_terms::<S>(s, p, th, zeta0, rho, mass);
         self.solve_conductivity::<S>(s, p, th, zeta0, lambda_c_rest)?;
         self.mobility_and_dufour::<S>(s, p, th, zeta0, rho, mass, der, nonuniform)
