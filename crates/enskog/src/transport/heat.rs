@@ -53,11 +53,7 @@ pub struct HeatFlux {
     y_lambda: Vec<f64>,
     /// Σ_i x_ip, the column sums of the transfer table, all λ^c needs of it (s).
     x_colsum: Vec<f64>,
-    /// The other matching mass-flux coefficient, m_im_jn_jD_ij/(ρT²), and n_j ∂T_l/∂n_j, the form
-    /// in which ∂T enters the Dufour coefficients.
-    y_dufour: Mat,
-    n_dt: Mat,
-    /// The pair tables of [`PairTerms`].
+    /// The pair tables of [`PairTerms`] (with the Dufour inputs Y and n∂T).
     tables: PairTerms,
     lu: Lu,
 }
@@ -71,16 +67,52 @@ pub struct HeatFlux {
 /// - `c_temperature`: −Π_ilσ_il(𝓑₃/d)n_in_l CPT_il/T², the ∂T part of the density term of the
 ///   collisional Dufour coefficient, spec §13;
 /// - `ks1`, `kst`: the Dufour kernels K_il[KS1]/(dT²) and K_il[KST]/(dT²) + δ_il ((d+2)/2) n_is_i/T²
-///   (the second with the kinetic ∂T_i/∂n_j term of r^q on its diagonal), spec §13.
+///   (the second with the kinetic ∂T_i/∂n_j term of r^q on its diagonal), spec §13;
+/// - `y`, `n_dt`: the other matching mass-flux coefficient, m_im_jn_jD_ij/(ρT²), and
+///   n_j ∂T_l/∂n_j, the form in which ∂T enters the Dufour coefficients.
+///
+/// All but γ (which the LU loader takes as a matrix) share one buffer, cut into the tables by
+/// [`PairTerms::views`]: one length check per state instead of one per table and use.
 #[derive(Debug, Clone)]
 struct PairTerms {
     gamma: Mat,
-    omega_drive: Mat,
-    transfer_x: Mat,
-    transfer_y: Mat,
-    c_temperature: Mat,
-    ks1: Mat,
-    kst: Mat,
+    buffer: Vec<f64>,
+}
+
+/// The s × s tables of [`PairTerms`] held in its buffer.
+struct Tables<'a> {
+    omega_drive: &'a mut [f64],
+    transfer_x: &'a mut [f64],
+    transfer_y: &'a mut [f64],
+    c_temperature: &'a mut [f64],
+    ks1: &'a mut [f64],
+    kst: &'a mut [f64],
+    y: &'a mut [f64],
+    n_dt: &'a mut [f64],
+}
+
+impl PairTerms {
+    /// The number of s × s tables in `buffer`.
+    const TABLES: usize = 8;
+
+    fn new(s: usize) -> Self {
+        Self { gamma: Mat::zeros(s, s), buffer: vec![0.0; Self::TABLES * s * s] }
+    }
+
+    /// The tables for s species (s as the caller's compile-time size, so the cuts need no checks).
+    #[inline(always)]
+    fn views(buffer: &mut [f64], s: usize) -> Tables<'_> {
+        let ss = s * s;
+        let rest = &mut buffer[..Self::TABLES * ss];
+        let (omega_drive, rest) = rest.split_at_mut(ss);
+        let (transfer_x, rest) = rest.split_at_mut(ss);
+        let (transfer_y, rest) = rest.split_at_mut(ss);
+        let (c_temperature, rest) = rest.split_at_mut(ss);
+        let (ks1, rest) = rest.split_at_mut(ss);
+        let (kst, rest) = rest.split_at_mut(ss);
+        let (y, n_dt) = rest.split_at_mut(ss);
+        Tables { omega_drive, transfer_x, transfer_y, c_temperature, ks1, kst, y, n_dt }
+    }
 }
 
 impl HeatFlux {
@@ -96,17 +128,7 @@ impl HeatFlux {
             lambda_bar: Mat::zeros(s, 1),
             y_lambda: vec![0.0; s],
             x_colsum: vec![0.0; s],
-            y_dufour: Mat::zeros(s, s),
-            n_dt: Mat::zeros(s, s),
-            tables: PairTerms {
-                gamma: Mat::zeros(s, s),
-                omega_drive: Mat::zeros(s, s),
-                transfer_x: Mat::zeros(s, s),
-                transfer_y: Mat::zeros(s, s),
-                c_temperature: Mat::zeros(s, s),
-                ks1: Mat::zeros(s, s),
-                kst: Mat::zeros(s, s),
-            },
+            tables: PairTerms::new(s),
             lu: Lu::new(s),
         }
     }
@@ -215,15 +237,13 @@ impl HeatFlux {
         for (y, dt) in y_lambda.iter_mut().zip(&mass.thermal_diffusion.as_slice()[..s]) {
             *y = rho * dt * inv_t;
         }
-        let tb = &mut self.tables;
+        let mut tb = PairTerms::views(&mut self.tables.buffer, s);
         let (rhs, y_lambda) = (&mut self.lambda_bar.as_mut_slice()[..s], &self.y_lambda[..s]);
-        sonine_operators(s, p, th, zeta0, tb.gamma.as_mut_slice(), tb.omega_drive.as_mut_slice(), rhs);
-        dufour_kernels(s, p, th, tb.ks1.as_mut_slice(), tb.kst.as_mut_slice());
+        sonine_operators(s, p, th, zeta0, self.tables.gamma.as_mut_slice(), &mut *tb.omega_drive, rhs);
+        dufour_kernels(s, p, th, &mut *tb.ks1, &mut *tb.kst);
         let dc = self.dufour_collisional.as_mut_slice();
-        let (tx, ty, ct) =
-            (tb.transfer_x.as_mut_slice(), tb.transfer_y.as_mut_slice(), tb.c_temperature.as_mut_slice());
-        transfer_coefficients(s, p, th, tx, ty, ct, dc);
-        table_sums(s, p, th, y_lambda, tb, rhs, &mut self.x_colsum)
+        transfer_coefficients(s, p, th, &mut *tb.transfer_x, &mut *tb.transfer_y, &mut *tb.c_temperature, dc);
+        table_sums(s, p, th, y_lambda, &mut tb, rhs, &mut self.x_colsum)
     }
 
     /// λ (spec §11.2–§11.3): (γ − 2ζ⁽⁰⁾) λ̄ = r^λ, λ_i^k = λ̄_i + ((d+2)/2)(ρT_i/(m_iT)) D_i^T (Y = ρD^T/T
@@ -285,19 +305,14 @@ impl HeatFlux {
     ) -> Result<(), Error> {
         let (h, t) = ((p.c.d + 2.0) / 2.0, p.temperature);
         let (n, m, s_i) = (&p.n[..s], &p.m[..s], &th.s_i[..s]);
-        let tb = &self.tables;
-        let (omega, kst, ks1) =
-            (&tb.omega_drive.as_slice()[..s * s], &tb.kst.as_slice()[..s * s], &tb.ks1.as_slice()[..s * s]);
-        let (tx, ty, ct) = (
-            &tb.transfer_x.as_slice()[..s * s],
-            &tb.transfer_y.as_slice()[..s * s],
-            &tb.c_temperature.as_slice()[..s * s],
-        );
+        let tb = PairTerms::views(&mut self.tables.buffer, s);
+        let (omega, kst, ks1) = (&*tb.omega_drive, &*tb.kst, &*tb.ks1);
+        let (tx, ty, ct) = (&*tb.transfer_x, &*tb.transfer_y, &*tb.c_temperature);
         let df = &mass.force_mobility.as_slice()[..s * s];
         // Y = m_lm_jn_jD_lj/(ρT²) and n_j ∂T_l/∂n_j.
         {
             let (dij, dt) = (&mass.mutual_diffusion.as_slice()[..s * s], &der.dt.as_slice()[..s * s]);
-            let (y, n_dt) = (&mut self.y_dufour.as_mut_slice()[..s * s], &mut self.n_dt.as_mut_slice()[..s * s]);
+            let (y, n_dt) = (&mut *tb.y, &mut *tb.n_dt);
             let rho_t2 = rho * t * t;
             for l in 0..s {
                 let r = l * s..(l + 1) * s;
@@ -309,7 +324,7 @@ impl HeatFlux {
                 }
             }
         }
-        let (y, n_dt) = (&self.y_dufour.as_slice()[..s * s], &self.n_dt.as_slice()[..s * s]);
+        let (y, n_dt) = (&*tb.y, &*tb.n_dt);
         // r^L = (ω-drive)·D^F.
         let rl = &mut self.mobility_kinetic.as_mut_slice()[..s * s];
         rl.fill(0.0);
@@ -333,10 +348,10 @@ impl HeatFlux {
             }
         }
         add_products::<S, 2>(s, [(kst, n_dt), (omega, y)], rq);
-        self.lu.load_shifted::<S>(&tb.gamma, -0.5 * zeta0);
+        self.lu.load_shifted::<S>(&self.tables.gamma, -0.5 * zeta0);
         self.lu.factor::<S>("thermal mobility (L_ij)")?;
         self.lu.solve::<S>(&mut self.mobility_kinetic, "thermal mobility (L_ij)")?;
-        self.lu.load_shifted::<S>(&tb.gamma, -1.5 * zeta0);
+        self.lu.load_shifted::<S>(&self.tables.gamma, -1.5 * zeta0);
         self.lu.factor::<S>("Dufour coefficients (D_q,ij)")?;
         self.lu.solve::<S>(&mut self.dufour_kinetic, "Dufour coefficients (D_q,ij)")?;
         let (lk, dk) =
@@ -630,7 +645,7 @@ fn table_sums(
     p: &Pairs,
     th: &Thermal,
     y_lambda: &[f64],
-    tb: &mut PairTerms,
+    tb: &mut Tables,
     rhs: &mut [f64],
     x_colsum: &mut [f64],
 ) -> f64 {
@@ -638,10 +653,9 @@ fn table_sums(
     let h_t2 = (p.c.d + 2.0) / 2.0 / (temp * temp);
     let (n, t_i, s_i, y_lambda) = (&p.n[..s], &th.t_i[..s], &th.s_i[..s], &y_lambda[..s]);
     let (rhs, x_colsum) = (&mut rhs[..s], &mut x_colsum[..s]);
-    let kst = &mut tb.kst.as_mut_slice()[..s * s];
-    let (tx, ty, ct) =
-        (&tb.transfer_x.as_slice()[..s * s], &tb.transfer_y.as_slice()[..s * s], &tb.c_temperature.as_slice()[..s * s]);
-    let omega = &tb.omega_drive.as_slice()[..s * s];
+    let kst = &mut tb.kst[..s * s];
+    let (tx, ty, ct) = (&tb.transfer_x[..s * s], &tb.transfer_y[..s * s], &tb.c_temperature[..s * s]);
+    let omega = &tb.omega_drive[..s * s];
     x_colsum.fill(0.0);
     let (mut lambda_y, mut lambda_t) = (0.0, 0.0);
     for i in 0..s {
