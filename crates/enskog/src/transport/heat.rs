@@ -17,10 +17,9 @@
 //! Every pair factor is formed once per state ([`HeatFlux::pair_terms`]), and whatever is only
 //! needed summed is contracted in one pass over the finished tables: the whole right-hand side of
 //! the λ system and every part of λ^c but Σ_i K_i[λ^k, ·], which needs only the column sums of the
-//! transfer table. What
-//! remains O(s³) are the products of pair tables with the s × s coefficients of L and D_q (one
-//! kernel, [`add_products`], specialised for every s ≤ 12 like the LU kernels) and the gradient
-//! sum of the Dufour source ([`DufourSource`]).
+//! transfer table. What remains O(s³) are the products of pair tables with the s × s coefficients
+//! of L and D_q (one kernel, [`add_products`], specialised for every s ≤ 12 like the LU kernels)
+//! and the gradient sum of the Dufour source ([`DufourSource`]).
 
 use crate::Error;
 use crate::hcs::HcsDerivatives;
@@ -173,9 +172,9 @@ impl HeatFlux {
     /// kernels, the transfer and density tables: one fused pass needs more registers than there
     /// are and is slower at s = 2), into the tables of [`PairTerms`] and −C_ij/T² of D_q^c into
     /// `dufour_collisional`; then every sum over a finished table in one pass ([`table_sums`]:
-    /// running sums in the pair passes cost ≈ 600 instructions per state at s = 5): the λ
-    /// right-hand side r^λ into `lambda_bar`, Σ_i x_ij into `x_colsum`. Returns the part of λ^c known
-    /// before the λ solve, Σ_ij y_ij ρD_j^T/T − Σ_ij Π_ijσ_ijC^T_ij/T (see
+    /// running sums in the pair passes cost ≈ 1000 instructions per state at s = 5): the λ
+    /// right-hand side r^λ into `lambda_bar`, Σ_i x_ij into `x_colsum`. Returns the part of λ^c
+    /// known before the λ solve, Σ_ij y_ij ρD_j^T/T − Σ_ij Π_ijσ_ijC^T_ij/T (see
     /// [`HeatFlux::solve_conductivity`]).
     ///
     /// **γ and ω** (spec §11.1):
@@ -500,7 +499,8 @@ fn complete_kinetic(s: usize, h: f64, s_i: &[f64], y: &[f64], x: &mut [f64]) {
     }
 }
 
-/// γ, ω-drive and the kinetic term ((d+2)/2) n_iT_i²/(m_iT) of the λ right-hand side ([`HeatFlux::pair_terms`]).
+/// γ, ω-drive and the kinetic term ((d+2)/2) n_iT_i²/(m_iT) of the λ right-hand side
+/// ([`HeatFlux::pair_terms`]).
 #[inline(always)]
 fn sonine_operators(
     s: usize,
