@@ -15,11 +15,11 @@
 //! - enters its collisional transfer K_i[X^k, Y] (see [`PairTerms`]).
 //!
 //! Every pair factor is formed once per state ([`HeatFlux::pair_terms`]), and whatever is only
-//! needed summed is contracted on the spot: the whole right-hand side of the λ system and every
-//! part of λ^c but Σ_i K_i[λ^k, ·], which needs only the column sums of the transfer table. What
-//! remains O(s³) are the products of pair tables with the s × s coefficients of L and D_q (one
-//! kernel, [`add_products`], specialised for every s ≤ 12 like the LU kernels) and the gradient
-//! sum of the Dufour source ([`DufourSource`]).
+//! needed summed is contracted in one pass over the finished tables: the whole right-hand side of
+//! the λ system and every part of λ^c but Σ_i K_i[λ^k, ·], which needs only the column sums of the
+//! transfer table. What remains O(s³) are the products of pair tables with the s × s coefficients
+//! of L and D_q (one kernel, [`add_products`], specialised for every s ≤ 12 like the LU kernels)
+//! and the gradient sum of the Dufour source ([`DufourSource`]).
 
 use crate::Error;
 use crate::hcs::HcsDerivatives;
@@ -52,11 +52,7 @@ pub struct HeatFlux {
     y_lambda: Vec<f64>,
     /// Σ_i x_ip, the column sums of the transfer table, all λ^c needs of it (s).
     x_colsum: Vec<f64>,
-    /// The other matching mass-flux coefficient, m_im_jn_jD_ij/(ρT²), and n_j ∂T_l/∂n_j, the form
-    /// in which ∂T enters the Dufour coefficients.
-    y_dufour: Mat,
-    n_dt: Mat,
-    /// The pair tables of [`PairTerms`].
+    /// The pair tables of [`PairTerms`] (with the Dufour inputs Y and n∂T).
     tables: PairTerms,
     lu: Lu,
 }
@@ -70,16 +66,52 @@ pub struct HeatFlux {
 /// - `c_temperature`: −Π_ilσ_il(𝓑₃/d)n_in_l CPT_il/T², the ∂T part of the density term of the
 ///   collisional Dufour coefficient, spec §13;
 /// - `ks1`, `kst`: the Dufour kernels K_il[KS1]/(dT²) and K_il[KST]/(dT²) + δ_il ((d+2)/2) n_is_i/T²
-///   (the second with the kinetic ∂T_i/∂n_j term of r^q on its diagonal), spec §13.
+///   (the second with the kinetic ∂T_i/∂n_j term of r^q on its diagonal), spec §13;
+/// - `y`, `n_dt`: the other matching mass-flux coefficient, m_im_jn_jD_ij/(ρT²), and
+///   n_j ∂T_l/∂n_j, the form in which ∂T enters the Dufour coefficients.
+///
+/// All but γ (which the LU loader takes as a matrix) share one buffer, cut into the tables by
+/// [`PairTerms::views`]: one length check per state instead of one per table and use.
 #[derive(Debug, Clone)]
 struct PairTerms {
     gamma: Mat,
-    omega_drive: Mat,
-    transfer_x: Mat,
-    transfer_y: Mat,
-    c_temperature: Mat,
-    ks1: Mat,
-    kst: Mat,
+    buffer: Vec<f64>,
+}
+
+/// The s × s tables of [`PairTerms`] held in its buffer.
+struct Tables<'a> {
+    omega_drive: &'a mut [f64],
+    transfer_x: &'a mut [f64],
+    transfer_y: &'a mut [f64],
+    c_temperature: &'a mut [f64],
+    ks1: &'a mut [f64],
+    kst: &'a mut [f64],
+    y: &'a mut [f64],
+    n_dt: &'a mut [f64],
+}
+
+impl PairTerms {
+    /// The number of s × s tables in `buffer`.
+    const TABLES: usize = 8;
+
+    fn new(s: usize) -> Self {
+        Self { gamma: Mat::zeros(s, s), buffer: vec![0.0; Self::TABLES * s * s] }
+    }
+
+    /// The tables for s species (s as the caller's compile-time size, so the cuts need no checks).
+    #[inline(always)]
+    fn views(buffer: &mut [f64], s: usize) -> Tables<'_> {
+        let ss = s * s;
+        let rest = &mut buffer[..Self::TABLES * ss];
+        let (omega_drive, rest) = rest.split_at_mut(ss);
+        let (transfer_x, rest) = rest.split_at_mut(ss);
+        let (transfer_y, rest) = rest.split_at_mut(ss);
+        let (c_temperature, rest) = rest.split_at_mut(ss);
+        let (ks1, rest) = rest.split_at_mut(ss);
+        let (kst, rest) = rest.split_at_mut(ss);
+        let (y, n_dt) = rest.split_at_mut(ss);
+        Tables { omega_drive, transfer_x, transfer_y, c_temperature, ks1, kst, y, n_dt }
+    }
 }
 
 impl HeatFlux {
@@ -95,17 +127,7 @@ impl HeatFlux {
             lambda_bar: Mat::zeros(s, 1),
             y_lambda: vec![0.0; s],
             x_colsum: vec![0.0; s],
-            y_dufour: Mat::zeros(s, s),
-            n_dt: Mat::zeros(s, s),
-            tables: PairTerms {
-                gamma: Mat::zeros(s, s),
-                omega_drive: Mat::zeros(s, s),
-                transfer_x: Mat::zeros(s, s),
-                transfer_y: Mat::zeros(s, s),
-                c_temperature: Mat::zeros(s, s),
-                ks1: Mat::zeros(s, s),
-                kst: Mat::zeros(s, s),
-            },
+            tables: PairTerms::new(s),
             lu: Lu::new(s),
         }
     }
@@ -139,7 +161,8 @@ impl HeatFlux {
         nonuniform: &Nonuniform,
     ) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        let rho = p.rho();
+        // ρ = Σ_i m_in_i over the compile-time length (`Pairs::rho` runs a loop of run-time length).
+        let rho: f64 = p.m[..s].iter().zip(&p.n[..s]).map(|(m, n)| m * n).sum();
         let lambda_c_rest = self.pair_terms::<S>(s, p, th, zeta0, rho, mass);
         self.solve_conductivity::<S>(s, p, th, zeta0, lambda_c_rest)?;
         self.mobility_and_dufour::<S>(s, p, th, zeta0, rho, mass, der, nonuniform)
@@ -147,9 +170,11 @@ impl HeatFlux {
 
     /// All pair factors of the state, in three passes over the pairs (i, j) (γ and ω, the Dufour
     /// kernels, the transfer and density tables: one fused pass needs more registers than there
-    /// are and is slower at s = 2), into the tables of [`PairTerms`] and the buffers: the λ right-hand side r^λ into `lambda_bar`, −C_ij/T² of
-    /// D_q^c into `dufour_collisional`, Σ_i x_ij into `x_colsum`. Returns the part of λ^c known
-    /// before the λ solve, Σ_ij y_ij ρD_j^T/T − Σ_ij Π_ijσ_ijC^T_ij/T (see
+    /// are and is slower at s = 2), into the tables of [`PairTerms`] and −C_ij/T² of D_q^c into
+    /// `dufour_collisional`; then every sum over a finished table in one pass ([`table_sums`]:
+    /// running sums in the pair passes cost ≈ 1000 instructions per state at s = 5): the λ
+    /// right-hand side r^λ into `lambda_bar`, Σ_i x_ij into `x_colsum`. Returns the part of λ^c
+    /// known before the λ solve, Σ_ij y_ij ρD_j^T/T − Σ_ij Π_ijσ_ijC^T_ij/T (see
     /// [`HeatFlux::solve_conductivity`]).
     ///
     /// **γ and ω** (spec §11.1):
@@ -192,7 +217,8 @@ impl HeatFlux {
     /// r_i^λ = ((d+2)/2) n_iT_i²/(m_iT) + (3√πB/(2dT)) Σ_j n_in_jχ_ijσ_ij^d T_is_j ε_ij²[2ε_ij(1+t_ij) − 3]
     ///       − ((d+2)/2)(ρ n_iT_i²/(m_iT)) Σ_j (ω_ij − ζ⁽⁰⁾δ_ij)/(n_jT_j) D_j^T;
     ///
-    /// the collision sum is (1/(dT)) Σ_j K_ij[KST] T_j (the same summand) and the ω sum
+    /// the collision sum is (1/(dT)) Σ_j K_ij[KST] T_j = T Σ_j kst_ij T_j (the same summand, taken
+    /// from the `kst` table before its diagonal term) and the ω sum
     /// Σ_j (ω-drive)_ij ρD_j^T/T.
     #[inline(always)]
     fn pair_terms<const S: usize>(
@@ -210,14 +236,13 @@ impl HeatFlux {
         for (y, dt) in y_lambda.iter_mut().zip(&mass.thermal_diffusion.as_slice()[..s]) {
             *y = rho * dt * inv_t;
         }
-        let tb = &mut self.tables;
+        let mut tb = PairTerms::views(&mut self.tables.buffer, s);
         let (rhs, y_lambda) = (&mut self.lambda_bar.as_mut_slice()[..s], &self.y_lambda[..s]);
-        sonine_operators(s, p, th, zeta0, y_lambda, tb.gamma.as_mut_slice(), tb.omega_drive.as_mut_slice(), rhs);
-        dufour_kernels(s, p, th, tb.ks1.as_mut_slice(), tb.kst.as_mut_slice(), rhs);
+        sonine_operators(s, p, th, zeta0, self.tables.gamma.as_mut_slice(), &mut *tb.omega_drive, rhs);
+        dufour_kernels(s, p, th, &mut *tb.ks1, &mut *tb.kst);
         let dc = self.dufour_collisional.as_mut_slice();
-        let (tx, ty, ct) =
-            (tb.transfer_x.as_mut_slice(), tb.transfer_y.as_mut_slice(), tb.c_temperature.as_mut_slice());
-        transfer_coefficients(s, p, th, y_lambda, tx, ty, ct, dc, &mut self.x_colsum)
+        transfer_coefficients(s, p, th, &mut *tb.transfer_x, &mut *tb.transfer_y, &mut *tb.c_temperature, dc);
+        table_sums(s, p, th, y_lambda, &mut tb, rhs, &mut self.x_colsum)
     }
 
     /// λ (spec §11.2–§11.3): (γ − 2ζ⁽⁰⁾) λ̄ = r^λ, λ_i^k = λ̄_i + ((d+2)/2)(ρT_i/(m_iT)) D_i^T (Y = ρD^T/T
@@ -279,19 +304,14 @@ impl HeatFlux {
     ) -> Result<(), Error> {
         let (h, t) = ((p.c.d + 2.0) / 2.0, p.temperature);
         let (n, m, s_i) = (&p.n[..s], &p.m[..s], &th.s_i[..s]);
-        let tb = &self.tables;
-        let (omega, kst, ks1) =
-            (&tb.omega_drive.as_slice()[..s * s], &tb.kst.as_slice()[..s * s], &tb.ks1.as_slice()[..s * s]);
-        let (tx, ty, ct) = (
-            &tb.transfer_x.as_slice()[..s * s],
-            &tb.transfer_y.as_slice()[..s * s],
-            &tb.c_temperature.as_slice()[..s * s],
-        );
+        let tb = PairTerms::views(&mut self.tables.buffer, s);
+        let (omega, kst, ks1) = (&*tb.omega_drive, &*tb.kst, &*tb.ks1);
+        let (tx, ty, ct) = (&*tb.transfer_x, &*tb.transfer_y, &*tb.c_temperature);
         let df = &mass.force_mobility.as_slice()[..s * s];
         // Y = m_lm_jn_jD_lj/(ρT²) and n_j ∂T_l/∂n_j.
         {
             let (dij, dt) = (&mass.mutual_diffusion.as_slice()[..s * s], &der.dt.as_slice()[..s * s]);
-            let (y, n_dt) = (&mut self.y_dufour.as_mut_slice()[..s * s], &mut self.n_dt.as_mut_slice()[..s * s]);
+            let (y, n_dt) = (&mut *tb.y, &mut *tb.n_dt);
             let rho_t2 = rho * t * t;
             for l in 0..s {
                 let r = l * s..(l + 1) * s;
@@ -303,7 +323,7 @@ impl HeatFlux {
                 }
             }
         }
-        let (y, n_dt) = (&self.y_dufour.as_slice()[..s * s], &self.n_dt.as_slice()[..s * s]);
+        let (y, n_dt) = (&*tb.y, &*tb.n_dt);
         // r^L = (ω-drive)·D^F.
         let rl = &mut self.mobility_kinetic.as_mut_slice()[..s * s];
         rl.fill(0.0);
@@ -327,10 +347,10 @@ impl HeatFlux {
             }
         }
         add_products::<S, 2>(s, [(kst, n_dt), (omega, y)], rq);
-        self.lu.load_shifted::<S>(&tb.gamma, -0.5 * zeta0);
+        self.lu.load_shifted::<S>(&self.tables.gamma, -0.5 * zeta0);
         self.lu.factor::<S>("thermal mobility (L_ij)")?;
         self.lu.solve::<S>(&mut self.mobility_kinetic, "thermal mobility (L_ij)")?;
-        self.lu.load_shifted::<S>(&tb.gamma, -1.5 * zeta0);
+        self.lu.load_shifted::<S>(&self.tables.gamma, -1.5 * zeta0);
         self.lu.factor::<S>("Dufour coefficients (D_q,ij)")?;
         self.lu.solve::<S>(&mut self.dufour_kinetic, "Dufour coefficients (D_q,ij)")?;
         let (lk, dk) =
@@ -479,14 +499,14 @@ fn complete_kinetic(s: usize, h: f64, s_i: &[f64], y: &[f64], x: &mut [f64]) {
     }
 }
 
-/// γ, ω-drive and the λ right-hand side without its collision sum ([`HeatFlux::pair_terms`]).
+/// γ, ω-drive and the kinetic term ((d+2)/2) n_iT_i²/(m_iT) of the λ right-hand side
+/// ([`HeatFlux::pair_terms`]).
 #[inline(always)]
 fn sonine_operators(
     s: usize,
     p: &Pairs,
     th: &Thermal,
     zeta0: f64,
-    y_lambda: &[f64],
     gamma: &mut [f64],
     omega: &mut [f64],
     rhs: &mut [f64],
@@ -499,7 +519,7 @@ fn sonine_operators(
     let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
     let (eps, tt, w, chi, sigma_dm1) =
         (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s]);
-    let (gamma, omega, rhs, y_lambda) = (&mut gamma[..s * s], &mut omega[..s * s], &mut rhs[..s], &y_lambda[..s]);
+    let (gamma, omega, rhs) = (&mut gamma[..s * s], &mut omega[..s * s], &mut rhs[..s]);
     // The coefficients of P⁽¹⁾, P⁽³⁾ in u = 1+t, x = εu (see [`HeatFlux::pair_terms`]).
     let (a1, b1, c1) = (3.0 * d + 24.0, 6.0 * d + 12.0, 2.0 * d + 16.0);
     let (a3, b3) = (d + 2.0, 2.0 * d + 4.0);
@@ -507,7 +527,7 @@ fn sonine_operators(
         let drive = -h * t_i[i] * t_i[i] / m[i];
         let (g_diag_f, g_off_f) = (c_gamma * s_i[i], 3.0 * n[i] * m[i] * c_gamma * s_i[i]);
         let (w_diag_f, w_off_f) = (c_omega * s_i[i] * drive, c_omega * s_i[i] * drive * n[i]);
-        let (mut g_diag, mut a, mut r_lambda) = (0.0, 0.0, 0.0);
+        let (mut g_diag, mut a, mut b_ii) = (0.0, 0.0, 0.0);
         for j in 0..s {
             let ij = i * s + j;
             let (e, t) = (eps[ij], tt[ij]);
@@ -524,37 +544,34 @@ fn sonine_operators(
             let p4 = x * (x4 - 9.0) + 3.0;
             a += n[j] * q * p3;
             let b = q * t * p4;
+            // Written for every j (no branch in the loop); the diagonal is overwritten below,
+            // where b_ii joins a_i (ω_ii = a_i + n_i b_ii).
+            omega[ij] = w_off_f * b / t_i[j];
             if i == j {
-                a += n[i] * b;
-            } else {
-                omega[ij] = w_off_f * b / t_i[j];
-                r_lambda += omega[ij] * y_lambda[j];
+                b_ii = b;
             }
         }
         let ii = i * s + i;
+        a += n[i] * b_ii;
         gamma[ii] += g_diag_f * g_diag;
         omega[ii] = (w_diag_f * a - zeta0 * drive) / t_i[i];
-        rhs[i] = h * n[i] * t_i[i] * t_i[i] / m[i] * inv_t + r_lambda + omega[ii] * y_lambda[i];
+        rhs[i] = h * n[i] * t_i[i] * t_i[i] / m[i] * inv_t;
     }
 }
 
 /// The Dufour tables `ks1` = K[KS1]/(dT²) and `kst` = K[KST]/(dT²) + δ_il ((d+2)/2) n_is_i/T² (see
-/// [`PairTerms`]), with the collision sum (1/(dT)) Σ_j K_ij[KST] T_j of r^λ added to `rhs`
-/// ([`HeatFlux::pair_terms`]).
+/// [`PairTerms`]), the diagonal term added later ([`table_sums`]).
 #[inline(always)]
-fn dufour_kernels(s: usize, p: &Pairs, th: &Thermal, ks1: &mut [f64], kst: &mut [f64], rhs: &mut [f64]) {
+fn dufour_kernels(s: usize, p: &Pairs, th: &Thermal, ks1: &mut [f64], kst: &mut [f64]) {
     let d = p.c.d;
-    let h = (d + 2.0) / 2.0;
     let c_k = 1.5 * p.c.sqrt_pi * p.c.b;
-    let (inv_dt, inv_t2, inv_dt2) =
-        (1.0 / (d * p.temperature), 1.0 / (p.temperature * p.temperature), 1.0 / (d * p.temperature * p.temperature));
+    let inv_dt2 = 1.0 / (d * p.temperature * p.temperature);
     let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
-    let (ks1, kst, rhs) = (&mut ks1[..s * s], &mut kst[..s * s], &mut rhs[..s]);
+    let (ks1, kst) = (&mut ks1[..s * s], &mut kst[..s * s]);
     let (chi, sigma_d, eps, tt) = (&p.chi[..s * s], &p.sigma_d[..s * s], &p.eps[..s * s], &th.t[..s * s]);
     for i in 0..s {
         let k_f = c_k * n[i] * t_i[i];
         let ks1_f = k_f * s_i[i] * inv_dt2;
-        let mut coll = 0.0;
         for j in 0..s {
             let ij = i * s + j;
             let e = eps[ij];
@@ -563,40 +580,30 @@ fn dufour_kernels(s: usize, p: &Pairs, th: &Thermal, ks1: &mut [f64], kst: &mut 
             let k_st = k * e / m[j] * (2.0 * eu - 3.0);
             ks1[ij] = ks1_f * k * (eu - 2.0) * (eu - 1.0);
             kst[ij] = k_f * inv_dt2 * k_st;
-            coll += k_st * t_i[j];
         }
-        kst[i * s + i] += h * n[i] * s_i[i] * inv_t2;
-        rhs[i] += k_f * inv_dt * coll;
     }
 }
 
-/// The transfer tables, the density part of D_q^c (into `dc`) and of λ^c (returned, with the
-/// transfer term in Y), and the column sums of x ([`HeatFlux::pair_terms`]).
+/// The transfer tables and the density part of D_q^c (into `dc`) ([`HeatFlux::pair_terms`]).
 #[inline(always)]
 fn transfer_coefficients(
     s: usize,
     p: &Pairs,
     th: &Thermal,
-    y_lambda: &[f64],
     tx: &mut [f64],
     ty: &mut [f64],
     ct: &mut [f64],
     dc: &mut [f64],
-    x_colsum: &mut [f64],
-) -> f64 {
+) {
     let c = &p.c;
     let d = c.d;
     let k2_per_n = 8.0 * c.b2 / (d + 2.0);
     let g = -c.g_d * (d + 1.0);
-    let (temp, inv_t2) = (p.temperature, 1.0 / (p.temperature * p.temperature));
+    let inv_t2 = 1.0 / (p.temperature * p.temperature);
     let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
     let (eps, tt, w, chi) = (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s]);
     let (mu, alpha, sigma, sigma_d) = (&p.mu[..s * s], &p.alpha[..s * s], &p.sigma[..s * s], &p.sigma_d[..s * s]);
     let (tx, ty, ct, dc) = (&mut tx[..s * s], &mut ty[..s * s], &mut ct[..s * s], &mut dc[..s * s]);
-    let (y_lambda, x_colsum) = (&y_lambda[..s], &mut x_colsum[..s]);
-    x_colsum.fill(0.0);
-    // Σ_ij y_ij ρD_j^T/T and Σ_ij ct_ij T_j (times T at the end).
-    let (mut lambda_y, mut lambda_t) = (0.0, 0.0);
     for i in 0..s {
         let y_scale = (d + 2.0) * t_i[i] / m[i];
         // x_ij = (Π_ij/m_j)(2k⁽⁴⁾ + c_q μ_ji k⁽²⁾) = p_ij (x4 (1−α_ij)(μ_ij − μ_ji) + x2 μ_ji) with
@@ -617,16 +624,54 @@ fn transfer_coefficients(
             let y = pm * (y4 * am - y2 * (mu_ij + dmu));
             tx[ij] = x;
             ty[ij] = y;
-            x_colsum[j] += x;
             // Density part: CP1_ij m_j and CT_ij/s_j (2μ_ji − 1 = −(μ_ij − μ_ji)).
             let (e, t, w) = (eps[ij], tt[ij], w[ij]);
             let wg = pa * sigma[ij] * density_f * n[j];
             let (two_mu, em) = (2.0 * mu_ji, -e * (1.0 + t) * dmu);
             dc[ij] = wg * w * (em + two_mu * (t - 1.0));
             ct[ij] = wg / (w * m[j]) * (3.0 * em + two_mu * (3.0 * t + 1.0));
-            lambda_y += y * y_lambda[j];
-            lambda_t += ct[ij] * t_i[j];
         }
+    }
+}
+
+/// The sums over the finished tables that the λ system and λ^c need ([`HeatFlux::pair_terms`]),
+/// kept out of the pair passes (whose loops they would burden with running sums): the collision
+/// sum of r^λ, (1/(dT)) Σ_j K_ij[KST] T_j = T Σ_j kst_ij T_j, added to `rhs` before the kinetic term
+/// δ_ij ((d+2)/2) n_is_i/T² enters the diagonal of `kst`; the column sums Σ_i x_ij into `x_colsum`;
+/// and the returned part of λ^c, Σ_ij y_ij ρD_j^T/T + T Σ_ij ct_ij T_j.
+#[inline(always)]
+fn table_sums(
+    s: usize,
+    p: &Pairs,
+    th: &Thermal,
+    y_lambda: &[f64],
+    tb: &mut Tables,
+    rhs: &mut [f64],
+    x_colsum: &mut [f64],
+) -> f64 {
+    let temp = p.temperature;
+    let h_t2 = (p.c.d + 2.0) / 2.0 / (temp * temp);
+    let (n, t_i, s_i, y_lambda) = (&p.n[..s], &th.t_i[..s], &th.s_i[..s], &y_lambda[..s]);
+    let (rhs, x_colsum) = (&mut rhs[..s], &mut x_colsum[..s]);
+    let kst = &mut tb.kst[..s * s];
+    let (tx, ty, ct) = (&tb.transfer_x[..s * s], &tb.transfer_y[..s * s], &tb.c_temperature[..s * s]);
+    let omega = &tb.omega_drive[..s * s];
+    x_colsum.fill(0.0);
+    let (mut lambda_y, mut lambda_t) = (0.0, 0.0);
+    for i in 0..s {
+        let r = i * s..(i + 1) * s;
+        let (kst_i, tx_i, ty_i, ct_i) = (&mut kst[r.clone()], &tx[r.clone()], &ty[r.clone()], &ct[r.clone()]);
+        let omega_i = &omega[r];
+        let (mut coll, mut drive) = (0.0, 0.0);
+        for j in 0..s {
+            coll += kst_i[j] * t_i[j];
+            drive += omega_i[j] * y_lambda[j];
+            x_colsum[j] += tx_i[j];
+            lambda_y += ty_i[j] * y_lambda[j];
+            lambda_t += ct_i[j] * t_i[j];
+        }
+        rhs[i] += drive + temp * coll;
+        kst_i[i] += h_t2 * n[i] * s_i[i];
     }
     lambda_y + lambda_t * temp
 }
