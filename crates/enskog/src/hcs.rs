@@ -450,11 +450,14 @@ impl Binary {
     fn new(p: &Pairs, r: usize) -> Self {
         let k = 2.0 * p.c.b / p.c.d;
         let (m, n, chi, sigma_dm1, eps) = (&p.m[..2], &p.n[..2], &p.chi[..4], &p.sigma_dm1[..4], &p.eps[..4]);
-        let coef = |ij: usize| RateCoef::new(k, sigma_dm1[ij], n[ij & 1] * chi[ij], eps[ij]);
-        // The pairs (r, r), (r, o), (o, r), (o, o) and the masses (m_r, m_o).
-        let (c00, c01, c10, c11) = (coef(0), coef(1), coef(2), coef(3));
-        let ((rr, ro, or, oo), (m_r, m_o)) =
-            if r == 0 { ((c00, c01, c10, c11), (m[0], m[1])) } else { ((c11, c10, c01, c00), (m[1], m[0])) };
+        // The pair (a, b) is 2a + b: (r, r) = 3r, (r, o) = r + 1, (o, r) = 2 − r, (o, o) = 3o.
+        let o = 1 - r;
+        let coef = |a: usize, b: usize| {
+            let ab = 2 * a + b;
+            RateCoef::new(k, sigma_dm1[ab], n[b] * chi[ab], eps[ab])
+        };
+        let (rr, ro, or, oo) = (coef(r, r), coef(r, o), coef(o, r), coef(o, o));
+        let (m_r, m_o) = (m[r], m[o]);
         let s_r = p.temperature / m_r;
         let w_rr = 2.0 * s_r.sqrt();
         let (zeta_rr, nu_rr, _) = rr.terms(w_rr, 1.0);

@@ -236,7 +236,9 @@ impl Thermal {
         crate::with_size!(pairs.s, S => self.update_sized::<S>(pairs, t_i))
     }
 
-    /// [`Thermal::update`] for s = S known at compile time (S = 0: any s), row by row.
+    /// [`Thermal::update`] for s = S known at compile time (S = 0: any s): t_ij = s_j (1/s_i) (one
+    /// division per species; t_ii = 1 exactly), and w_ij = w_ji over unordered pairs (one square root
+    /// per pair; w_ii = √(4 s_i) = 2√s_i, exactly).
     fn update_sized<const S: usize>(&mut self, pairs: &Pairs, t_i: &[f64]) {
         let s = sized::<S>(pairs.s);
         let (m, t_in) = (&pairs.m[..s], &t_i[..s]);
@@ -245,13 +247,18 @@ impl Thermal {
             ti[i] = t_in[i];
             si[i] = t_in[i] / m[i];
         }
+        let (t, w) = (&mut self.t[..s * s], &mut self.w[..s * s]);
         for i in 0..s {
-            let range = i * s..(i + 1) * s;
-            let (t, w) = (&mut self.t[range.clone()], &mut self.w[range]);
             let s_i = si[i];
-            for j in 0..s {
-                t[j] = si[j] / s_i;
-                w[j] = (2.0 * (s_i + si[j])).sqrt();
+            let u_i = 1.0 / s_i;
+            for (t_ij, s_j) in t[i * s..(i + 1) * s].iter_mut().zip(si.iter()) {
+                *t_ij = s_j * u_i;
+            }
+            t[i * s + i] = 1.0;
+            w[i * s + i] = 2.0 * s_i.sqrt();
+            for j in i + 1..s {
+                let w_ij = (2.0 * (s_i + si[j])).sqrt();
+                (w[i * s + j], w[j * s + i]) = (w_ij, w_ij);
             }
         }
     }
