@@ -309,6 +309,91 @@ fn cooling_rate_sized<const S: usize>(p: &Pairs, th: &Thermal) -> f64 {
     p.c.b / (2.0 * p.c.d * n.iter().sum::<f64>() * p.temperature) * sum
 }
 
+/// The pair sums of seed Eq. (6.6b) at the solution, shared by ζ⁽⁰⁾ and its density derivatives
+/// ([`HcsDerivatives`]). With c_ij = (1−α_ij²) m_ij^red σ_ij^(d−1) and
+/// S = Σ_ij c_ij χ_ij n_i n_j w_ij³ (so that ζ⁽⁰⁾ = (B/(2d nT)) S):
+/// - `delta`: D_k = ∂S/∂n_k at fixed χ and w, the δ_ik n_j and n_i δ_jk terms
+///   Σ_j c_kj χ_kj w_kj³ n_j + Σ_i c_ik χ_ik w_ik³ n_i;
+/// - `rsum`: R_i = Σ_j (b_ij + b_ji)/m_i with b_ij = 3 c_ij χ_ij n_i n_j w_ij (the w part of ∂S/∂T_i);
+/// - `q`: q_ij = c_ij w_ij³ n_i n_j (without the two-moment form of ∂χ/∂n), or `h`: H_a = Σ_ij q_ij F_a,ij
+///   (with it, ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k).
+///
+/// S is quadratic in the n_i at fixed χ and w, so S = ½ Σ_k n_k D_k (Euler): ζ⁽⁰⁾ is read off the
+/// tables, still a sum of non-negative terms (no cancellation as α → 1, exactly 0 at α = 1).
+#[derive(Debug, Clone)]
+pub struct CoolingTables {
+    delta: Vec<f64>,
+    rsum: Vec<f64>,
+    q: Vec<f64>,
+    h: [f64; 2],
+}
+
+impl CoolingTables {
+    /// Buffers for s species.
+    pub fn new(s: usize) -> Self {
+        Self { delta: vec![0.0; s], rsum: vec![0.0; s], q: vec![0.0; s * s], h: [0.0; 2] }
+    }
+
+    /// The tables at the pair speeds `w` of the state in `p` (one pass over unordered pairs: c_ij,
+    /// w_ij and n_i n_j are symmetric, α_ij = α_ji), and ζ⁽⁰⁾ = (B/(2d nT)) ½ Σ_k n_k D_k.
+    fn update<const S: usize>(&mut self, p: &Pairs, w: &[f64]) -> f64 {
+        match p.contact.moment_factors() {
+            Some(f) => self.update_sized::<S, true>(p, w, f.dchi_dx[0], f.dchi_dx[1]),
+            None => self.update_sized::<S, false>(p, w, &[], &[]),
+        }
+    }
+
+    /// [`CoolingTables::update`], with `FACT` the F_a,ij in `f0`, `f1`.
+    #[inline(always)]
+    fn update_sized<const S: usize, const FACT: bool>(&mut self, p: &Pairs, w: &[f64], f0: &[f64], f1: &[f64]) -> f64 {
+        let s = sized::<S>(p.s);
+        let (m, n) = (&p.m[..s], &p.n[..s]);
+        let (alpha, mu, chi, sigma_dm1, w) =
+            (&p.alpha[..s * s], &p.mu[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s], &w[..s * s]);
+        let (rsum, delta, q) = (&mut self.rsum[..s], &mut self.delta[..s], &mut self.q[..s * s]);
+        let (f0, f1) = if FACT { (&f0[..s * s], &f1[..s * s]) } else { (f0, f1) };
+        rsum.fill(0.0);
+        delta.fill(0.0);
+        let mut h = [0.0; 2];
+        for i in 0..s {
+            let (ni, mi) = (n[i], m[i]);
+            for j in i..s {
+                let (ij, ji) = (i * s + j, j * s + i);
+                let w = w[ij];
+                // c_ij w_ij with m_ij^red = m_i μ_ji; χ_ij + χ_ji carries both orders of the pair (the
+                // diagonal once, as 2χ_ii added to species i only).
+                let cw = (1.0 - alpha[ij] * alpha[ij]) * mi * mu[ji] * sigma_dm1[ij] * w;
+                let cw3 = cw * w * w;
+                let nn = ni * n[j];
+                let chi2 = chi[ij] + chi[ji];
+                let b = 3.0 * cw * chi2 * nn;
+                let qij = cw3 * nn;
+                rsum[i] += b;
+                delta[i] += cw3 * chi2 * n[j];
+                if j != i {
+                    rsum[j] += b;
+                    delta[j] += cw3 * chi2 * ni;
+                }
+                if FACT {
+                    let half = if j == i { 0.5 } else { 1.0 };
+                    h[0] += half * qij * (f0[ij] + f0[ji]);
+                    h[1] += half * qij * (f1[ij] + f1[ji]);
+                } else {
+                    q[ij] = qij;
+                    q[ji] = qij;
+                }
+            }
+        }
+        self.h = h;
+        let mut sum = 0.0;
+        for i in 0..s {
+            rsum[i] /= m[i];
+            sum += n[i] * delta[i];
+        }
+        p.c.b / (2.0 * p.c.d * n.iter().sum::<f64>() * p.temperature) * (0.5 * sum)
+    }
+}
+
 /// e^x for the update of the log-ratios u_k by a Newton step x: the [3/3] Padé approximant for
 /// |x| ≤ ½ (relative error ≈ x⁷/100800, below 1e-7, so the update is still u + x + O(x⁷) and Newton's
 /// convergence is unchanged; at the small steps of the final iterations it is e^x to round-off),
@@ -831,7 +916,8 @@ impl HcsSolver {
         result
     }
 
-    /// γ_i = g_i/Σ_j x_j g_j, T_i = γ_i T, and ζ⁽⁰⁾ by [`cooling_rate`].
+    /// γ_i = g_i/Σ_j x_j g_j, T_i = γ_i T, the pair variables in `th`, and ζ⁽⁰⁾ (equal to
+    /// [`cooling_rate`]) from the [`CoolingTables`] of `th`.
     fn normalise<const S: usize>(&mut self, p: &Pairs, th: &mut Thermal, report: SolverReport) {
         let s = sized::<S>(p.s);
         let (g, n) = (&self.g[..s], &p.n[..s]);
@@ -842,7 +928,7 @@ impl HcsSolver {
             hcs.t_i[k] = hcs.gamma[k] * p.temperature;
         }
         th.update(p, &hcs.t_i);
-        hcs.zeta0 = cooling_rate_sized::<S>(p, th);
+        hcs.zeta0 = th.cooling.update::<S>(p, &th.w);
         hcs.report = report;
     }
 }
@@ -869,11 +955,8 @@ pub struct HcsDerivatives {
     jn: Mat,
     /// Z_ij = ζ_ij/(n_j χ_ij).
     z: Mat,
-    /// q_ij of [`solution_tables`] (read only without the two-moment form of ∂χ/∂n).
-    q: Mat,
     /// V_a,i = Σ_j n_j Z_ij ∂χ_ij/∂X_a, `[a * s + i]`.
     v: Vec<f64>,
-    rsum: Vec<f64>,
     /// The right-hand sides of the reduced system for j < s − 1 ((s − 1) × (s − 1)) and for
     /// j = s − 1 ((s − 1) × 1, so that both solves run with sizes known at compile time), then its
     /// solution v_lj.
@@ -892,9 +975,7 @@ impl HcsDerivatives {
             jt: Mat::zeros(s, s),
             jn: Mat::zeros(s, s),
             z: Mat::zeros(s, s),
-            q: Mat::zeros(s, s),
             v: vec![0.0; 2 * s],
-            rsum: vec![0.0; s],
             rhs: Mat::zeros(m, m),
             rhs_last: Mat::zeros(m, 1),
             lu: Lu::new(m),
@@ -914,7 +995,8 @@ impl HcsDerivatives {
     /// Σ_{l≠r} M_kl v_lj = −(∂ζ_k/∂n_j − ∂ζ_r/∂n_j) with the Newton matrix M_kl = ∂(ζ_k − ζ_r)/∂ln T_l
     /// ((s − 1) × (s − 1), a scalar for s = 2), and then a_j = (T − T_j − Σ_l n_l T_l v_lj)/Σ_l n_l T_l.
     /// Then ∂ζ⁽⁰⁾/∂n_j by differentiating seed Eq. (6.6b) (see [`cooling_rate`]) along the solution,
-    /// which keeps full precision as α → 1.
+    /// which keeps full precision as α → 1, from the [`CoolingTables`] of `th` (so `th` must be the
+    /// pair variables left by [`HcsSolver::solve`] for this state).
     pub fn update(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0))
     }
@@ -922,11 +1004,14 @@ impl HcsDerivatives {
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         let r = p.most_abundant();
-        // ∂ζ_k/∂ln T_l, Z_ij and the pair tables of ∂ζ⁽⁰⁾/∂n_k in one pass over pairs, then ∂ζ_i/∂n_k
-        // and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k; the part through ∂T_l/∂n_k follows the solve.
+        // ∂ζ_k/∂ln T_l and Z_ij in one pass over pairs, then ∂ζ_i/∂n_k and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k
+        // (the δ terms D_k from the solver's tables); the part through ∂T_l/∂n_k follows the solve.
+        let tables = &th.cooling;
+        self.dzeta0[..s].copy_from_slice(&tables.delta[..s]);
         match p.contact.moment_factors() {
             Some(f) => {
-                let h = solution_tables::<S, true>(p, th, Some(f), self);
+                solution_tables::<S, true>(p, th, Some(f), self);
+                let h = tables.h;
                 let (g0, g1) = (&f.weight[0][..s], &f.weight[1][..s]);
                 let (v0, v1) = (&self.v[..s], &self.v[s..2 * s]);
                 let (z, chi, jn) = (&self.z.as_slice()[..s * s], &p.chi[..s * s], &mut self.jn.as_mut_slice()[..s * s]);
@@ -944,11 +1029,11 @@ impl HcsDerivatives {
             }
             None => {
                 solution_tables::<S, false>(p, th, None, self);
-                density_jacobians::<S>(p, &self.z, &self.q, &mut self.v, &mut self.jn, &mut self.dzeta0);
+                density_jacobians::<S>(p, &self.z, &tables.q, &mut self.v, &mut self.jn, &mut self.dzeta0);
             }
         }
         self.solve_reduced::<S>(p, th, r)?;
-        cooling_rate_derivatives::<S>(p, zeta0, &self.dt, &self.rsum, &mut self.dzeta0);
+        cooling_rate_derivatives::<S>(p, zeta0, &self.dt, &tables.rsum, &mut self.dzeta0);
         Ok(())
     }
 
@@ -1034,30 +1119,24 @@ impl HcsDerivatives {
     }
 }
 
-/// The pair tables at the solution (`th`) for [`HcsDerivatives::update`]. Over ordered pairs:
+/// The pair tables at the solution (`th`) for [`HcsDerivatives::update`], over ordered pairs:
 /// Z_ij = (2B/d) σ_ij^(d−1) ε_ij w_ij [2 − ε_ij(1 + t_ij)] = ζ_ij/(n_j χ_ij) into `z` and the Jacobian
 /// ∂ζ_k/∂ln T_l into `jt` (as in [`rates_kernel`]), with `FACT` (the two-moment form
-/// ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k of `f`) also V_a,i = Σ_j n_j Z_ij F_a,ij into `v`. Over unordered pairs
-/// (c_ij, w_ij and n_i n_j are symmetric, α_ij = α_ji), the tables of ∂ζ⁽⁰⁾/∂n_k (seed Eq. (6.6b), see
-/// [`cooling_rate_derivatives`]) with c_ij = (1−α_ij²) m_ij^red σ_ij^(d−1): q_ij = c_ij w_ij³ n_i n_j
-/// into `q` (without `FACT`), the sums R_i = Σ_j (b_ij + b_ji)/m_i of b_ij = 3 c_ij χ_ij n_i n_j w_ij into
-/// `rsum`, the δ_ik n_j and n_i δ_jk terms Σ_j c_kj χ_kj w_kj³ n_j + Σ_i c_ik χ_ik w_ik³ n_i into
-/// `dzeta0`, and (with `FACT`) the returned H_a = Σ_ij q_ij F_a,ij.
+/// ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k of `f`) also V_a,i = Σ_j n_j Z_ij F_a,ij into `v`. The tables of
+/// ∂ζ⁽⁰⁾/∂n_k are the solver's [`CoolingTables`].
 #[inline(always)]
 fn solution_tables<const S: usize, const FACT: bool>(
     p: &Pairs,
     th: &Thermal,
     f: Option<crate::contact::MomentFactors<'_>>,
     d: &mut HcsDerivatives,
-) -> [f64; 2] {
+) {
     let s = sized::<S>(p.s);
     let k = 2.0 * p.c.b / p.c.d;
-    let (m, n, s_i) = (&p.m[..s], &p.n[..s], &th.s_i[..s]);
-    let (alpha, mu, chi) = (&p.alpha[..s * s], &p.mu[..s * s], &p.chi[..s * s]);
+    let (n, s_i, chi) = (&p.n[..s], &th.s_i[..s], &p.chi[..s * s]);
     let (sigma_dm1, eps, w, t) = (&p.sigma_dm1[..s * s], &p.eps[..s * s], &th.w[..s * s], &th.t[..s * s]);
-    let (z, jt, q) =
-        (&mut d.z.as_mut_slice()[..s * s], &mut d.jt.as_mut_slice()[..s * s], &mut d.q.as_mut_slice()[..s * s]);
-    let (rsum, out, v) = (&mut d.rsum[..s], &mut d.dzeta0[..s], &mut d.v[..2 * s]);
+    let (z, jt) = (&mut d.z.as_mut_slice()[..s * s], &mut d.jt.as_mut_slice()[..s * s]);
+    let v = &mut d.v[..2 * s];
     let (f0, f1): (&[f64], &[f64]) = match f {
         Some(f) if FACT => (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]),
         _ => (&[], &[]),
@@ -1093,56 +1172,17 @@ fn solution_tables<const S: usize, const FACT: bool>(
             v[s + i] = v1;
         }
     }
-    rsum.fill(0.0);
-    out.fill(0.0);
-    let mut h = [0.0; 2];
-    for i in 0..s {
-        let (ni, mi) = (n[i], m[i]);
-        for j in i..s {
-            let (ij, ji) = (i * s + j, j * s + i);
-            let w = w[ij];
-            // c_ij w_ij with m_ij^red = m_i μ_ji; χ_ij + χ_ji carries both orders of the pair (the
-            // diagonal once, as 2χ_ii added to species i only).
-            let cw = (1.0 - alpha[ij] * alpha[ij]) * mi * mu[ji] * sigma_dm1[ij] * w;
-            let cw3 = cw * w * w;
-            let nn = ni * n[j];
-            let chi2 = chi[ij] + chi[ji];
-            let b = 3.0 * cw * chi2 * nn;
-            let qij = cw3 * nn;
-            if j == i {
-                rsum[i] += b;
-                out[i] += cw3 * chi2 * ni;
-            } else {
-                rsum[i] += b;
-                rsum[j] += b;
-                out[i] += cw3 * chi2 * n[j];
-                out[j] += cw3 * chi2 * ni;
-            }
-            if FACT {
-                let half = if j == i { 0.5 } else { 1.0 };
-                h[0] += half * qij * (f0[ij] + f0[ji]);
-                h[1] += half * qij * (f1[ij] + f1[ji]);
-            } else {
-                q[ij] = qij;
-                q[ji] = qij;
-            }
-        }
-    }
-    for i in 0..s {
-        rsum[i] /= m[i];
-    }
-    h
 }
 
 /// Without the two-moment form of ∂χ/∂n: one pass over ∂χ_ij/∂n_k for two density derivatives at
 /// fixed T_l: ∂ζ_i/∂n_k (spec §3.3) into `jn`: with ζ_ij = n_j χ_ij Z_ij (`z` holds Z_ij),
 /// ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_j n_j Z_ij ∂χ_ij/∂n_k (written so that a zero density n_k is harmless);
-/// and the ∂χ term Σ_ij q_ij ∂χ_ij/∂n_k of ∂ζ⁽⁰⁾/∂n_k (`q` from [`solution_tables`]), added to
+/// and the ∂χ term Σ_ij q_ij ∂χ_ij/∂n_k of ∂ζ⁽⁰⁾/∂n_k (`q` of [`CoolingTables`]), added to
 /// `t`. `nz` is scratch for one row of n_j Z_ij.
-fn density_jacobians<const S: usize>(p: &Pairs, z: &Mat, q: &Mat, nz: &mut [f64], jn: &mut Mat, t: &mut [f64]) {
+fn density_jacobians<const S: usize>(p: &Pairs, z: &Mat, q: &[f64], nz: &mut [f64], jn: &mut Mat, t: &mut [f64]) {
     let s = sized::<S>(p.s);
     let (n, chi, nz, t) = (&p.n[..s], &p.chi[..s * s], &mut nz[..s], &mut t[..s]);
-    let (z, q, jn) = (&z.as_slice()[..s * s], &q.as_slice()[..s * s], &mut jn.as_mut_slice()[..s * s]);
+    let (z, q, jn) = (&z.as_slice()[..s * s], &q[..s * s], &mut jn.as_mut_slice()[..s * s]);
     for i in 0..s {
         let row = i * s..(i + 1) * s;
         let (z_i, q_i, chi_i, jn_i) = (&z[row.clone()], &q[row.clone()], &chi[row.clone()], &mut jn[row]);
@@ -1163,7 +1203,7 @@ fn density_jacobians<const S: usize>(p: &Pairs, z: &Mat, q: &Mat, nz: &mut [f64]
 }
 
 /// ∂ζ⁽⁰⁾/∂n_k of seed Eq. (6.6b), ζ⁽⁰⁾ = (B/(2dnT)) Σ_ij c_ij χ_ij n_i n_j w_ij³ with
-/// c_ij = (1−α²) m^red σ^(d−1): the density terms (in `t`, from [`solution_tables`] and
+/// c_ij = (1−α²) m^red σ^(d−1): the density terms (in `t`, D_k of [`CoolingTables`] and
 /// the ∂χ pass: the δ_ik n_j and n_i δ_jk terms and Σ_ij q_ij ∂χ_ij/∂n_k, q_ij = c_ij w_ij³ n_i n_j),
 /// plus ∂w_ij³/∂n_k = 3w_ij(∂T_i/∂n_k/m_i + ∂T_j/∂n_k/m_j), which sums to Σ_i R_i ∂T_i/∂n_k with
 /// R_i = Σ_j (b_ij + b_ji)/m_i, b_ij = 3 c_ij χ_ij n_i n_j w_ij (`rsum`); then −ζ⁽⁰⁾/n from the prefactor.
@@ -1181,5 +1221,37 @@ fn cooling_rate_derivatives<const S: usize>(p: &Pairs, zeta0: f64, dt: &Mat, rsu
     }
     for t_k in t.iter_mut() {
         *t_k = pre * *t_k - zeta0 / n_total;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::workload::Workload;
+
+    /// ζ⁽⁰⁾ read off the [`CoolingTables`] (½ Σ_k n_k D_k) equals seed Eq. (6.6b) summed over pairs
+    /// ([`cooling_rate`]) to round-off, on the random workload for s = 1 … 5.
+    #[test]
+    fn cooling_tables_give_the_cooling_rate() {
+        for s in 1..=5 {
+            let (states, w) = (20, Workload::generate(s, 20, 3));
+            let mut p = Pairs::for_mixture(&w.mixture);
+            let (mut solver, mut th) = (HcsSolver::new(s), Thermal::with_species(s));
+            for k in 0..states {
+                let species = k * s..(k + 1) * s;
+                p.m.copy_from_slice(&w.mass[species.clone()]);
+                p.diameter.copy_from_slice(&w.diameter[species.clone()]);
+                p.set_mechanics(Some(&w.restitution[k * s * s..(k + 1) * s * s]));
+                let n: Vec<f64> = w.volume_fraction[species]
+                    .iter()
+                    .zip(&p.diameter)
+                    .map(|(phi, d)| phi * 6.0 / (std::f64::consts::PI * d * d * d))
+                    .collect();
+                p.update(&n, w.temperature[k]);
+                solver.solve(&p, &mut th, &SolverOptions::default(), None).unwrap();
+                let (fused, direct) = (solver.hcs.zeta0, cooling_rate(&p, &th));
+                assert!((fused - direct).abs() <= 1e-14 * direct, "s = {s}: {fused} vs {direct}");
+            }
+        }
     }
 }

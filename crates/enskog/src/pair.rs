@@ -3,6 +3,7 @@
 
 use crate::contact::{ContactModel, ContactValues};
 use crate::dimension::{Angular, Dimension};
+use crate::hcs::CoolingTables;
 use crate::linalg::sized;
 use crate::mixture::{Mixture, State};
 
@@ -223,12 +224,21 @@ pub struct Thermal {
     pub t: Vec<f64>,
     /// w_ij = √(2(s_i + s_j)), the thermal speed of the relative velocity.
     pub w: Vec<f64>,
+    /// The pair sums of ζ⁽⁰⁾ and its density derivatives at these temperatures, filled by the HCS
+    /// solver ([`crate::hcs::HcsSolver::solve`]) and read by [`crate::hcs::HcsDerivatives`].
+    pub cooling: CoolingTables,
 }
 
 impl Thermal {
     /// Buffers for s species.
     pub fn with_species(s: usize) -> Self {
-        Self { t_i: vec![0.0; s], s_i: vec![0.0; s], t: vec![0.0; s * s], w: vec![0.0; s * s] }
+        Self {
+            t_i: vec![0.0; s],
+            s_i: vec![0.0; s],
+            t: vec![0.0; s * s],
+            w: vec![0.0; s * s],
+            cooling: CoolingTables::new(s),
+        }
     }
 
     /// Recomputes the pair variables at partial temperatures `t_i`.
