@@ -152,30 +152,32 @@ fn rate_coefficients<const S: usize>(p: &Pairs, coef: &mut [RateCoef]) {
     }
 }
 
-/// Partial cooling rates ζ_i = Σ_j ζ_ij (spec §3.1) at s_i = T_i/m_i (`u_i` = 1/s_i), with
-/// w_ij = √(2(s_i + s_j)) and t_ij = s_j/s_i, and the scales ν_i = Σ_j (scale of ζ_ij) of [`RateCoef`];
-/// with `JAC` also the exact Jacobian ∂ζ_i/∂ln T_l (row-major), in the same pass: since
-/// ∂w/∂ln T_i = s_i/w, ∂t/∂ln T_i = −t and ∂t/∂ln T_j = t (spec §3.3),
-/// ∂ζ_ij/∂ln T_i = ζ_ij s_i/w² + wQt and ∂ζ_ij/∂ln T_j = ζ_ij s_j/w² − wQt, with 1/w² = 1/(2(s_i + s_j)).
+/// Partial cooling rates ζ_i = Σ_j ζ_ij (spec §3.1) at σ_i = 2s_i = 2T_i/m_i (`s2`; `u_i` = 1/σ_i), with
+/// w_ij = √(2(s_i + s_j)) = √(σ_i + σ_j) and t_ij = s_j/s_i = σ_j/σ_i, and the scales
+/// ν_i = Σ_j (scale of ζ_ij) of [`RateCoef`]; with `JAC` also the exact Jacobian ∂ζ_i/∂ln T_l
+/// (row-major), in the same pass: since ∂w/∂ln T_i = s_i/w, ∂t/∂ln T_i = −t and ∂t/∂ln T_j = t
+/// (spec §3.3), ∂ζ_ij/∂ln T_i = ζ_ij s_i/w² + wQt and ∂ζ_ij/∂ln T_j = ζ_ij s_j/w² − wQt, evaluated as
+/// (ζ_ij/2)/(σ_i + σ_j) · σ_i (s_i/w² = σ_i/(2(σ_i + σ_j))). Carrying σ rather than s saves the
+/// doubling in every w_ij.
 /// Up to s = 3 the pass runs over unordered pairs ([`rates_unordered`]): w_ij and 1/w_ij² are shared
 /// by (i, j) and (j, i) (one square root and one division per pair), and the self pairs have
-/// w_ii = 2√s_i, t_ii = 1, so that ζ_ii ∝ √s_i contributes ζ_ii/2 to ∂ζ_i/∂ln T_i. For larger s it
+/// w_ii = √(2σ_i), t_ii = 1, so that ζ_ii ∝ √s_i contributes ζ_ii/2 to ∂ζ_i/∂ln T_i. For larger s it
 /// runs over rows ([`rates_rows`]), whose accumulators stay in registers (the unordered pass, not
 /// unrolled there, cost ≈ +1k instructions per state at s = 5).
 #[inline(always)]
 fn rates_kernel<const S: usize, const JAC: bool>(
     s: usize,
     coef: &[RateCoef],
-    s_i: &[f64],
+    s2: &[f64],
     u: &[f64],
     zeta: &mut [f64],
     nu: &mut [f64],
     jac: &mut [f64],
 ) {
     if sized::<S>(s) <= 3 {
-        rates_unordered::<S, JAC>(s, coef, s_i, u, zeta, nu, jac)
+        rates_unordered::<S, JAC>(s, coef, s2, u, zeta, nu, jac)
     } else {
-        rates_rows::<S, JAC>(s, coef, s_i, u, zeta, nu, jac)
+        rates_rows::<S, JAC>(s, coef, s2, u, zeta, nu, jac)
     }
 }
 
@@ -184,17 +186,17 @@ fn rates_kernel<const S: usize, const JAC: bool>(
 fn rates_unordered<const S: usize, const JAC: bool>(
     s: usize,
     coef: &[RateCoef],
-    s_i: &[f64],
+    s2: &[f64],
     u: &[f64],
     zeta: &mut [f64],
     nu: &mut [f64],
     jac: &mut [f64],
 ) {
     let s = sized::<S>(s);
-    let (s_i, u, zeta, nu, coef) = (&s_i[..s], &u[..s], &mut zeta[..s], &mut nu[..s], &coef[..s * s]);
+    let (s2, u, zeta, nu, coef) = (&s2[..s], &u[..s], &mut zeta[..s], &mut nu[..s], &coef[..s * s]);
     let jac: &mut [f64] = if JAC { &mut jac[..s * s] } else { &mut [] };
     for i in 0..s {
-        let (z, scale, _) = coef[i * s + i].terms(2.0 * s_i[i].sqrt(), 1.0);
+        let (z, scale, _) = coef[i * s + i].terms((2.0 * s2[i]).sqrt(), 1.0);
         zeta[i] = z;
         nu[i] = scale;
         if JAC {
@@ -202,12 +204,12 @@ fn rates_unordered<const S: usize, const JAC: bool>(
         }
     }
     for i in 0..s {
-        let (si, ui) = (s_i[i], u[i]);
+        let (si, ui) = (s2[i], u[i]);
         for j in i + 1..s {
-            let (sj, uj) = (s_i[j], u[j]);
+            let (sj, uj) = (s2[j], u[j]);
             let (ij, ji) = (i * s + j, j * s + i);
             let sum = si + sj;
-            let w = (2.0 * sum).sqrt();
+            let w = sum.sqrt();
             let (z_ij, scale_ij, q_ij) = coef[ij].terms(w, sj * ui);
             let (z_ji, scale_ji, q_ji) = coef[ji].terms(w, si * uj);
             zeta[i] += z_ij;
@@ -231,23 +233,23 @@ fn rates_unordered<const S: usize, const JAC: bool>(
 fn rates_rows<const S: usize, const JAC: bool>(
     s: usize,
     coef: &[RateCoef],
-    s_i: &[f64],
+    s2: &[f64],
     u: &[f64],
     zeta: &mut [f64],
     nu: &mut [f64],
     jac: &mut [f64],
 ) {
     let s = sized::<S>(s);
-    let (s_i, u, zeta, nu, coef) = (&s_i[..s], &u[..s], &mut zeta[..s], &mut nu[..s], &coef[..s * s]);
+    let (s2, u, zeta, nu, coef) = (&s2[..s], &u[..s], &mut zeta[..s], &mut nu[..s], &coef[..s * s]);
     for i in 0..s {
-        let (si, ui) = (s_i[i], u[i]);
+        let (si, ui) = (s2[i], u[i]);
         let coef_i = &coef[i * s..(i + 1) * s];
         let jac_i: &mut [f64] = if JAC { &mut jac[i * s..(i + 1) * s] } else { &mut [] };
         let (mut zeta_i, mut nu_i, mut d_ii) = (0.0, 0.0, 0.0);
         for j in 0..s {
-            let sj = s_i[j];
+            let sj = s2[j];
             let sum = si + sj;
-            let w = (2.0 * sum).sqrt();
+            let w = sum.sqrt();
             let (z, scale, wqt) = coef_i[j].terms(w, sj * ui);
             zeta_i += z;
             nu_i += scale;
@@ -268,12 +270,12 @@ fn rates_rows<const S: usize, const JAC: bool>(
 /// Partial cooling rates ζ_i = Σ_j ζ_ij (spec §3.1) at partial temperatures `t_i`, and the scales ν_i
 /// (at least the collision frequencies) against which the solver measures residuals.
 pub fn partial_cooling_rates(p: &Pairs, t_i: &[f64], zeta: &mut [f64], nu: &mut [f64]) {
-    let s_i: Vec<f64> = t_i.iter().zip(&p.m).map(|(t, m)| t / m).collect();
-    let u: Vec<f64> = s_i.iter().map(|x| 1.0 / x).collect();
+    let s2: Vec<f64> = t_i.iter().zip(&p.m).map(|(t, m)| 2.0 * t / m).collect();
+    let u: Vec<f64> = s2.iter().map(|x| 1.0 / x).collect();
     let mut coef = vec![RateCoef::default(); p.s * p.s];
     crate::with_size!(p.s, S => {
         rate_coefficients::<S>(p, &mut coef);
-        rates_kernel::<S, false>(p.s, &coef, &s_i, &u, zeta, nu, &mut [])
+        rates_kernel::<S, false>(p.s, &coef, &s2, &u, zeta, nu, &mut [])
     });
 }
 
@@ -437,10 +439,11 @@ fn reduced_matrix<const S: usize>(s: usize, jac: &[f64], r: usize, out: &mut [f6
 #[derive(Debug, Clone)]
 struct Rates {
     coef: Vec<RateCoef>,
-    /// T/m_k, so that s_k = g_k T/m_k.
+    /// 2T/m_k, so that σ_k = 2s_k = g_k 2T/m_k.
     tm: Vec<f64>,
-    s_i: Vec<f64>,
-    /// 1/s_k.
+    /// σ_k (see [`rates_kernel`]).
+    s2: Vec<f64>,
+    /// 1/σ_k.
     u: Vec<f64>,
     zeta: Vec<f64>,
     nu: Vec<f64>,
@@ -452,7 +455,7 @@ impl Rates {
         Self {
             coef: vec![RateCoef::default(); s * s],
             tm: vec![0.0; s],
-            s_i: vec![0.0; s],
+            s2: vec![0.0; s],
             u: vec![0.0; s],
             zeta: vec![0.0; s],
             nu: vec![0.0; s],
@@ -465,7 +468,7 @@ impl Rates {
         let s = sized::<S>(p.s);
         rate_coefficients::<S>(p, &mut self.coef);
         for (tm, m) in self.tm[..s].iter_mut().zip(&p.m[..s]) {
-            *tm = p.temperature / m;
+            *tm = 2.0 * p.temperature / m;
         }
     }
 
@@ -473,12 +476,12 @@ impl Rates {
     /// with the scaled residuals f_k = (ζ_k − ζ_r)/max(ν_k, ν_r), k ≠ r.
     fn eval<const S: usize, const JAC: bool>(&mut self, s: usize, r: usize, g: &[f64]) -> (f64, f64) {
         let s = sized::<S>(s);
-        let (g, tm, s_i, u) = (&g[..s], &self.tm[..s], &mut self.s_i[..s], &mut self.u[..s]);
+        let (g, tm, s2, u) = (&g[..s], &self.tm[..s], &mut self.s2[..s], &mut self.u[..s]);
         for k in 0..s {
-            s_i[k] = tm[k] * g[k];
-            u[k] = 1.0 / s_i[k];
+            s2[k] = tm[k] * g[k];
+            u[k] = 1.0 / s2[k];
         }
-        rates_kernel::<S, JAC>(s, &self.coef, s_i, u, &mut self.zeta, &mut self.nu, self.jac.as_mut_slice());
+        rates_kernel::<S, JAC>(s, &self.coef, s2, u, &mut self.zeta, &mut self.nu, self.jac.as_mut_slice());
         let (zeta, nu) = (&self.zeta[..s], &self.nu[..s]);
         let (mut sq, mut mx) = (0.0, 0.0f64);
         for k in 0..s {
