@@ -396,16 +396,19 @@ impl CoolingTables {
     }
 }
 
-/// e^x for the update of the log-ratios u_k by a Newton step x: the [3/3] Padé approximant for
-/// |x| ≤ ½ (relative error ≈ x⁷/100800, below 1e-7, so the update is still u + x + O(x⁷) and Newton's
-/// convergence is unchanged; at the small steps of the final iterations it is e^x to round-off),
-/// the exponential otherwise.
+/// e^x for the update of the log-ratios u_k by a step x of a method of convergence order 2 (Newton)
+/// or, with `QUARTIC`, 4 (Householder, s = 2): for |x| ≤ ½ the Padé approximant [1/1],
+/// (1 + x/2)/(1 − x/2) = e^x (1 + x³/12 + …), or [2/2], (1 + x/2 + x²/12)/(1 − x/2 + x²/12)
+/// = e^x (1 + x⁵/720 + …), so that the update is u + x + O(x³) (resp. O(x⁵)), below the error
+/// O(x²) (resp. O(x⁴)) left by the step itself, and the order of convergence is unchanged (at the
+/// small steps of the final iterations it is e^x to round-off); the exponential otherwise. The
+/// lower orders cost fewer instructions per unknown than [3/3] and no extra iterations (measured
+/// on the benchmark workload).
 #[inline]
-fn exp_step(x: f64) -> f64 {
+fn exp_step<const QUARTIC: bool>(x: f64) -> f64 {
     if x.abs() <= 0.5 {
-        let x2 = x * x;
-        let even = 1.0 + x2 * (1.0 / 10.0);
-        let odd = x * (0.5 + x2 * (1.0 / 120.0));
+        let even = if QUARTIC { 1.0 + x * x * (1.0 / 12.0) } else { 1.0 };
+        let odd = 0.5 * x;
         (even + odd) / (even - odd)
     } else {
         x.exp()
@@ -733,7 +736,7 @@ impl HcsSolver {
             let mut accepted = false;
             for _ in 0..tries {
                 // u_o + λδ
-                let xt = x * exp_step(lambda * step);
+                let xt = x * exp_step::<true>(lambda * step);
                 let et = b.eval(xt);
                 let r_new = et.residual();
                 let armijo = r_new * r_new <= (1.0 - 1e-4 * lambda) * (res * res);
@@ -797,7 +800,7 @@ impl HcsSolver {
                 let (g, step, trial) = (&self.g[..s], &self.step[..s], &mut self.trial[..s]);
                 for k in 0..s {
                     // u_k + λ δ_k
-                    trial[k] = g[k] * exp_step(lambda * step[k]);
+                    trial[k] = g[k] * exp_step::<false>(lambda * step[k]);
                 }
                 let c_res = contraction * res;
                 let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
