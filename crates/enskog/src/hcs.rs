@@ -969,7 +969,7 @@ impl HcsSolver {
             hcs.gamma[k] = g[k] / norm;
             hcs.t_i[k] = hcs.gamma[k] * p.temperature;
         }
-        th.update(p, &hcs.t_i);
+        th.update_sized::<S>(p, &hcs.t_i);
         hcs.zeta0 = th.cooling.update::<S>(p, &th.w);
         hcs.report = report;
     }
