@@ -477,6 +477,7 @@ impl Rates {
 
     /// Evaluates at ratios g (T_i = T g_i), the Jacobian with `JAC`; returns (Σ_k f_k², max_k |f_k|)
     /// with the scaled residuals f_k = (ζ_k − ζ_r)/max(ν_k, ν_r), k ≠ r.
+    #[inline(always)]
     fn eval<const S: usize, const JAC: bool>(&mut self, s: usize, r: usize, g: &[f64]) -> (f64, f64) {
         let s = sized::<S>(s);
         let (g, tm, s2, u) = (&g[..s], &self.tm[..s], &mut self.s2[..s], &mut self.u[..s]);
