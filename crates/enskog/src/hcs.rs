@@ -572,6 +572,7 @@ impl BinaryRates {
 }
 
 impl Binary {
+    #[inline(always)]
     fn new(p: &Pairs, r: usize) -> Self {
         let k = 2.0 * p.c.b / p.c.d;
         let (m, n, chi, sigma_dm1, eps) = (&p.m[..2], &p.n[..2], &p.chi[..4], &p.sigma_dm1[..4], &p.eps[..4]);
