@@ -10,8 +10,10 @@
 //! coefficients per pair ([`RateCoef`]); an evaluation is then one pass over the pairs for the rates,
 //! the residual scales and (when the next Newton step needs it) the Jacobian, in kernels specialised
 //! on s (`with_size!`). For s = 2 the problem has one unknown and is solved in scalars ([`Binary`]),
-//! without any matrix. Methods, in order:
-//! 1. damped Newton with the exact Jacobian (backtracking on the scaled residual, steps ≤ 2 in u). It
+//! without any matrix, with the exact first three derivatives (Householder's order-4 step). Methods,
+//! in order:
+//! 1. damped Newton with the exact Jacobian (for s = 2 with Householder's corrections; backtracking
+//!    on the scaled residual, steps ≤ 2 in u). It
 //!    stops at the first iterate within tolerance once the linear model predicts that the next step
 //!    would move u by less than [`SETTLED_STEP`]; otherwise one polishing step follows (for s > 2 with
 //!    the last factorisation), kept only if it reduces the residual;
@@ -22,6 +24,9 @@
 //! (at least the collision frequency ν_k = (2B/d) Σ_j n_j χ_kj σ_kj^(d−1) w_kj of the species
 //! involved) — relative, unit-free, and above round-off even for extreme mass or size ratios. The
 //! reported residual is always that of an evaluation at the returned temperatures.
+//!
+//! ζ⁽⁰⁾ and the pair sums of its density derivatives come from one pass over unordered pairs at the
+//! solution ([`CoolingTables`], kept in [`Thermal`]).
 //!
 //! Density derivatives ([`HcsDerivatives`]): the implicit-function theorem on the same equations,
 //! reduced with the homogeneity of the rates to the (s − 1) × (s − 1) Newton matrix (a scalar for
