@@ -10,8 +10,10 @@
 //! coefficients per pair ([`RateCoef`]); an evaluation is then one pass over the pairs for the rates,
 //! the residual scales and (when the next Newton step needs it) the Jacobian, in kernels specialised
 //! on s (`with_size!`). For s = 2 the problem has one unknown and is solved in scalars ([`Binary`]),
-//! without any matrix. Methods, in order:
-//! 1. damped Newton with the exact Jacobian (backtracking on the scaled residual, steps ≤ 2 in u). It
+//! without any matrix, with the exact first three derivatives (Householder's order-4 step). Methods,
+//! in order:
+//! 1. damped Newton with the exact Jacobian (for s = 2 with Householder's corrections; backtracking
+//!    on the scaled residual, steps ≤ 2 in u). It
 //!    stops at the first iterate within tolerance once the linear model predicts that the next step
 //!    would move u by less than [`SETTLED_STEP`]; otherwise one polishing step follows (for s > 2 with
 //!    the last factorisation), kept only if it reduces the residual;
@@ -22,6 +24,9 @@
 //! (at least the collision frequency ν_k = (2B/d) Σ_j n_j χ_kj σ_kj^(d−1) w_kj of the species
 //! involved) — relative, unit-free, and above round-off even for extreme mass or size ratios. The
 //! reported residual is always that of an evaluation at the returned temperatures.
+//!
+//! ζ⁽⁰⁾ and the pair sums of its density derivatives come from one pass over unordered pairs at the
+//! solution ([`CoolingTables`], kept in [`Thermal`]).
 //!
 //! Density derivatives ([`HcsDerivatives`]): the implicit-function theorem on the same equations,
 //! reduced with the homogeneity of the rates to the (s − 1) × (s − 1) Newton matrix (a scalar for
@@ -152,30 +157,32 @@ fn rate_coefficients<const S: usize>(p: &Pairs, coef: &mut [RateCoef]) {
     }
 }
 
-/// Partial cooling rates ζ_i = Σ_j ζ_ij (spec §3.1) at s_i = T_i/m_i (`u_i` = 1/s_i), with
-/// w_ij = √(2(s_i + s_j)) and t_ij = s_j/s_i, and the scales ν_i = Σ_j (scale of ζ_ij) of [`RateCoef`];
-/// with `JAC` also the exact Jacobian ∂ζ_i/∂ln T_l (row-major), in the same pass: since
-/// ∂w/∂ln T_i = s_i/w, ∂t/∂ln T_i = −t and ∂t/∂ln T_j = t (spec §3.3),
-/// ∂ζ_ij/∂ln T_i = ζ_ij s_i/w² + wQt and ∂ζ_ij/∂ln T_j = ζ_ij s_j/w² − wQt, with 1/w² = 1/(2(s_i + s_j)).
+/// Partial cooling rates ζ_i = Σ_j ζ_ij (spec §3.1) at σ_i = 2s_i = 2T_i/m_i (`s2`; `u_i` = 1/σ_i), with
+/// w_ij = √(2(s_i + s_j)) = √(σ_i + σ_j) and t_ij = s_j/s_i = σ_j/σ_i, and the scales
+/// ν_i = Σ_j (scale of ζ_ij) of [`RateCoef`]; with `JAC` also the exact Jacobian ∂ζ_i/∂ln T_l
+/// (row-major), in the same pass: since ∂w/∂ln T_i = s_i/w, ∂t/∂ln T_i = −t and ∂t/∂ln T_j = t
+/// (spec §3.3), ∂ζ_ij/∂ln T_i = ζ_ij s_i/w² + wQt and ∂ζ_ij/∂ln T_j = ζ_ij s_j/w² − wQt, evaluated as
+/// (ζ_ij/2)/(σ_i + σ_j) · σ_i (s_i/w² = σ_i/(2(σ_i + σ_j))). Carrying σ rather than s saves the
+/// doubling in every w_ij.
 /// Up to s = 3 the pass runs over unordered pairs ([`rates_unordered`]): w_ij and 1/w_ij² are shared
 /// by (i, j) and (j, i) (one square root and one division per pair), and the self pairs have
-/// w_ii = 2√s_i, t_ii = 1, so that ζ_ii ∝ √s_i contributes ζ_ii/2 to ∂ζ_i/∂ln T_i. For larger s it
+/// w_ii = √(2σ_i), t_ii = 1, so that ζ_ii ∝ √s_i contributes ζ_ii/2 to ∂ζ_i/∂ln T_i. For larger s it
 /// runs over rows ([`rates_rows`]), whose accumulators stay in registers (the unordered pass, not
 /// unrolled there, cost ≈ +1k instructions per state at s = 5).
 #[inline(always)]
 fn rates_kernel<const S: usize, const JAC: bool>(
     s: usize,
     coef: &[RateCoef],
-    s_i: &[f64],
+    s2: &[f64],
     u: &[f64],
     zeta: &mut [f64],
     nu: &mut [f64],
     jac: &mut [f64],
 ) {
     if sized::<S>(s) <= 3 {
-        rates_unordered::<S, JAC>(s, coef, s_i, u, zeta, nu, jac)
+        rates_unordered::<S, JAC>(s, coef, s2, u, zeta, nu, jac)
     } else {
-        rates_rows::<S, JAC>(s, coef, s_i, u, zeta, nu, jac)
+        rates_rows::<S, JAC>(s, coef, s2, u, zeta, nu, jac)
     }
 }
 
@@ -184,17 +191,17 @@ fn rates_kernel<const S: usize, const JAC: bool>(
 fn rates_unordered<const S: usize, const JAC: bool>(
     s: usize,
     coef: &[RateCoef],
-    s_i: &[f64],
+    s2: &[f64],
     u: &[f64],
     zeta: &mut [f64],
     nu: &mut [f64],
     jac: &mut [f64],
 ) {
     let s = sized::<S>(s);
-    let (s_i, u, zeta, nu, coef) = (&s_i[..s], &u[..s], &mut zeta[..s], &mut nu[..s], &coef[..s * s]);
+    let (s2, u, zeta, nu, coef) = (&s2[..s], &u[..s], &mut zeta[..s], &mut nu[..s], &coef[..s * s]);
     let jac: &mut [f64] = if JAC { &mut jac[..s * s] } else { &mut [] };
     for i in 0..s {
-        let (z, scale, _) = coef[i * s + i].terms(2.0 * s_i[i].sqrt(), 1.0);
+        let (z, scale, _) = coef[i * s + i].terms((2.0 * s2[i]).sqrt(), 1.0);
         zeta[i] = z;
         nu[i] = scale;
         if JAC {
@@ -202,12 +209,12 @@ fn rates_unordered<const S: usize, const JAC: bool>(
         }
     }
     for i in 0..s {
-        let (si, ui) = (s_i[i], u[i]);
+        let (si, ui) = (s2[i], u[i]);
         for j in i + 1..s {
-            let (sj, uj) = (s_i[j], u[j]);
+            let (sj, uj) = (s2[j], u[j]);
             let (ij, ji) = (i * s + j, j * s + i);
             let sum = si + sj;
-            let w = (2.0 * sum).sqrt();
+            let w = sum.sqrt();
             let (z_ij, scale_ij, q_ij) = coef[ij].terms(w, sj * ui);
             let (z_ji, scale_ji, q_ji) = coef[ji].terms(w, si * uj);
             zeta[i] += z_ij;
@@ -231,23 +238,23 @@ fn rates_unordered<const S: usize, const JAC: bool>(
 fn rates_rows<const S: usize, const JAC: bool>(
     s: usize,
     coef: &[RateCoef],
-    s_i: &[f64],
+    s2: &[f64],
     u: &[f64],
     zeta: &mut [f64],
     nu: &mut [f64],
     jac: &mut [f64],
 ) {
     let s = sized::<S>(s);
-    let (s_i, u, zeta, nu, coef) = (&s_i[..s], &u[..s], &mut zeta[..s], &mut nu[..s], &coef[..s * s]);
+    let (s2, u, zeta, nu, coef) = (&s2[..s], &u[..s], &mut zeta[..s], &mut nu[..s], &coef[..s * s]);
     for i in 0..s {
-        let (si, ui) = (s_i[i], u[i]);
+        let (si, ui) = (s2[i], u[i]);
         let coef_i = &coef[i * s..(i + 1) * s];
         let jac_i: &mut [f64] = if JAC { &mut jac[i * s..(i + 1) * s] } else { &mut [] };
         let (mut zeta_i, mut nu_i, mut d_ii) = (0.0, 0.0, 0.0);
         for j in 0..s {
-            let sj = s_i[j];
+            let sj = s2[j];
             let sum = si + sj;
-            let w = (2.0 * sum).sqrt();
+            let w = sum.sqrt();
             let (z, scale, wqt) = coef_i[j].terms(w, sj * ui);
             zeta_i += z;
             nu_i += scale;
@@ -268,12 +275,12 @@ fn rates_rows<const S: usize, const JAC: bool>(
 /// Partial cooling rates ζ_i = Σ_j ζ_ij (spec §3.1) at partial temperatures `t_i`, and the scales ν_i
 /// (at least the collision frequencies) against which the solver measures residuals.
 pub fn partial_cooling_rates(p: &Pairs, t_i: &[f64], zeta: &mut [f64], nu: &mut [f64]) {
-    let s_i: Vec<f64> = t_i.iter().zip(&p.m).map(|(t, m)| t / m).collect();
-    let u: Vec<f64> = s_i.iter().map(|x| 1.0 / x).collect();
+    let s2: Vec<f64> = t_i.iter().zip(&p.m).map(|(t, m)| 2.0 * t / m).collect();
+    let u: Vec<f64> = s2.iter().map(|x| 1.0 / x).collect();
     let mut coef = vec![RateCoef::default(); p.s * p.s];
     crate::with_size!(p.s, S => {
         rate_coefficients::<S>(p, &mut coef);
-        rates_kernel::<S, false>(p.s, &coef, &s_i, &u, zeta, nu, &mut [])
+        rates_kernel::<S, false>(p.s, &coef, &s2, &u, zeta, nu, &mut [])
     });
 }
 
@@ -309,16 +316,104 @@ fn cooling_rate_sized<const S: usize>(p: &Pairs, th: &Thermal) -> f64 {
     p.c.b / (2.0 * p.c.d * n.iter().sum::<f64>() * p.temperature) * sum
 }
 
-/// e^x for the update of the log-ratios u_k by a Newton step x: the [3/3] Padé approximant for
-/// |x| ≤ ½ (relative error ≈ x⁷/100800, below 1e-7, so the update is still u + x + O(x⁷) and Newton's
-/// convergence is unchanged; at the small steps of the final iterations it is e^x to round-off),
-/// the exponential otherwise.
+/// The pair sums of seed Eq. (6.6b) at the solution, shared by ζ⁽⁰⁾ and its density derivatives
+/// ([`HcsDerivatives`]). With c_ij = (1−α_ij²) m_ij^red σ_ij^(d−1) and
+/// S = Σ_ij c_ij χ_ij n_i n_j w_ij³ (so that ζ⁽⁰⁾ = (B/(2d nT)) S):
+/// - `delta`: D_k = ∂S/∂n_k at fixed χ and w, the δ_ik n_j and n_i δ_jk terms
+///   Σ_j c_kj χ_kj w_kj³ n_j + Σ_i c_ik χ_ik w_ik³ n_i;
+/// - `rsum`: R_i = Σ_j (b_ij + b_ji)/m_i with b_ij = 3 c_ij χ_ij n_i n_j w_ij (the w part of ∂S/∂T_i);
+/// - `q`: q_ij = c_ij w_ij³ n_i n_j (without the two-moment form of ∂χ/∂n), or `h`: H_a = Σ_ij q_ij F_a,ij
+///   (with it, ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k).
+///
+/// S is quadratic in the n_i at fixed χ and w, so S = ½ Σ_k n_k D_k (Euler): ζ⁽⁰⁾ is read off the
+/// tables, still a sum of non-negative terms (no cancellation as α → 1, exactly 0 at α = 1).
+#[derive(Debug, Clone)]
+pub struct CoolingTables {
+    delta: Vec<f64>,
+    rsum: Vec<f64>,
+    q: Vec<f64>,
+    h: [f64; 2],
+}
+
+impl CoolingTables {
+    /// Buffers for s species.
+    pub fn new(s: usize) -> Self {
+        Self { delta: vec![0.0; s], rsum: vec![0.0; s], q: vec![0.0; s * s], h: [0.0; 2] }
+    }
+
+    /// The tables at the pair speeds `w` of the state in `p` (one pass over unordered pairs: c_ij,
+    /// w_ij and n_i n_j are symmetric, α_ij = α_ji), and ζ⁽⁰⁾ = (B/(2d nT)) ½ Σ_k n_k D_k.
+    fn update<const S: usize>(&mut self, p: &Pairs, w: &[f64]) -> f64 {
+        match p.contact.moment_factors() {
+            Some(f) => self.update_sized::<S, true>(p, w, f.dchi_dx[0], f.dchi_dx[1]),
+            None => self.update_sized::<S, false>(p, w, &[], &[]),
+        }
+    }
+
+    /// [`CoolingTables::update`], with `FACT` the F_a,ij in `f0`, `f1`.
+    #[inline(always)]
+    fn update_sized<const S: usize, const FACT: bool>(&mut self, p: &Pairs, w: &[f64], f0: &[f64], f1: &[f64]) -> f64 {
+        let s = sized::<S>(p.s);
+        let (m, n) = (&p.m[..s], &p.n[..s]);
+        let (alpha, mu, chi, sigma_dm1, w) =
+            (&p.alpha[..s * s], &p.mu[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s], &w[..s * s]);
+        let (rsum, delta, q) = (&mut self.rsum[..s], &mut self.delta[..s], &mut self.q[..s * s]);
+        let (f0, f1) = if FACT { (&f0[..s * s], &f1[..s * s]) } else { (f0, f1) };
+        rsum.fill(0.0);
+        delta.fill(0.0);
+        let mut h = [0.0; 2];
+        for i in 0..s {
+            let (ni, mi) = (n[i], m[i]);
+            for j in i..s {
+                let (ij, ji) = (i * s + j, j * s + i);
+                let w = w[ij];
+                // c_ij w_ij with m_ij^red = m_i μ_ji; χ_ij + χ_ji carries both orders of the pair (the
+                // diagonal once, as 2χ_ii added to species i only).
+                let cw = (1.0 - alpha[ij] * alpha[ij]) * mi * mu[ji] * sigma_dm1[ij] * w;
+                let cw3 = cw * w * w;
+                let nn = ni * n[j];
+                let chi2 = chi[ij] + chi[ji];
+                let b = 3.0 * cw * chi2 * nn;
+                let qij = cw3 * nn;
+                rsum[i] += b;
+                delta[i] += cw3 * chi2 * n[j];
+                if j != i {
+                    rsum[j] += b;
+                    delta[j] += cw3 * chi2 * ni;
+                }
+                if FACT {
+                    let half = if j == i { 0.5 } else { 1.0 };
+                    h[0] += half * qij * (f0[ij] + f0[ji]);
+                    h[1] += half * qij * (f1[ij] + f1[ji]);
+                } else {
+                    q[ij] = qij;
+                    q[ji] = qij;
+                }
+            }
+        }
+        self.h = h;
+        let mut sum = 0.0;
+        for i in 0..s {
+            rsum[i] /= m[i];
+            sum += n[i] * delta[i];
+        }
+        p.c.b / (2.0 * p.c.d * n.iter().sum::<f64>() * p.temperature) * (0.5 * sum)
+    }
+}
+
+/// e^x for the update of the log-ratios u_k by a step x of a method of convergence order 2 (Newton)
+/// or, with `QUARTIC`, 4 (Householder, s = 2): for |x| ≤ ½ the Padé approximant [1/1],
+/// (1 + x/2)/(1 − x/2) = e^x (1 + x³/12 + …), or [2/2], (1 + x/2 + x²/12)/(1 − x/2 + x²/12)
+/// = e^x (1 + x⁵/720 + …), so that the update is u + x + O(x³) (resp. O(x⁵)), below the error
+/// O(x²) (resp. O(x⁴)) left by the step itself, and the order of convergence is unchanged (at the
+/// small steps of the final iterations it is e^x to round-off); the exponential otherwise. The
+/// lower orders cost fewer instructions per unknown than [3/3] and no extra iterations (measured
+/// on the benchmark workload).
 #[inline]
-fn exp_step(x: f64) -> f64 {
+fn exp_step<const QUARTIC: bool>(x: f64) -> f64 {
     if x.abs() <= 0.5 {
-        let x2 = x * x;
-        let even = 1.0 + x2 * (1.0 / 10.0);
-        let odd = x * (0.5 + x2 * (1.0 / 120.0));
+        let even = if QUARTIC { 1.0 + x * x * (1.0 / 12.0) } else { 1.0 };
+        let odd = 0.5 * x;
         (even + odd) / (even - odd)
     } else {
         x.exp()
@@ -352,10 +447,11 @@ fn reduced_matrix<const S: usize>(s: usize, jac: &[f64], r: usize, out: &mut [f6
 #[derive(Debug, Clone)]
 struct Rates {
     coef: Vec<RateCoef>,
-    /// T/m_k, so that s_k = g_k T/m_k.
+    /// 2T/m_k, so that σ_k = 2s_k = g_k 2T/m_k.
     tm: Vec<f64>,
-    s_i: Vec<f64>,
-    /// 1/s_k.
+    /// σ_k (see [`rates_kernel`]).
+    s2: Vec<f64>,
+    /// 1/σ_k.
     u: Vec<f64>,
     zeta: Vec<f64>,
     nu: Vec<f64>,
@@ -367,7 +463,7 @@ impl Rates {
         Self {
             coef: vec![RateCoef::default(); s * s],
             tm: vec![0.0; s],
-            s_i: vec![0.0; s],
+            s2: vec![0.0; s],
             u: vec![0.0; s],
             zeta: vec![0.0; s],
             nu: vec![0.0; s],
@@ -380,20 +476,21 @@ impl Rates {
         let s = sized::<S>(p.s);
         rate_coefficients::<S>(p, &mut self.coef);
         for (tm, m) in self.tm[..s].iter_mut().zip(&p.m[..s]) {
-            *tm = p.temperature / m;
+            *tm = 2.0 * p.temperature / m;
         }
     }
 
     /// Evaluates at ratios g (T_i = T g_i), the Jacobian with `JAC`; returns (Σ_k f_k², max_k |f_k|)
     /// with the scaled residuals f_k = (ζ_k − ζ_r)/max(ν_k, ν_r), k ≠ r.
+    #[inline(always)]
     fn eval<const S: usize, const JAC: bool>(&mut self, s: usize, r: usize, g: &[f64]) -> (f64, f64) {
         let s = sized::<S>(s);
-        let (g, tm, s_i, u) = (&g[..s], &self.tm[..s], &mut self.s_i[..s], &mut self.u[..s]);
+        let (g, tm, s2, u) = (&g[..s], &self.tm[..s], &mut self.s2[..s], &mut self.u[..s]);
         for k in 0..s {
-            s_i[k] = tm[k] * g[k];
-            u[k] = 1.0 / s_i[k];
+            s2[k] = tm[k] * g[k];
+            u[k] = 1.0 / s2[k];
         }
-        rates_kernel::<S, JAC>(s, &self.coef, s_i, u, &mut self.zeta, &mut self.nu, self.jac.as_mut_slice());
+        rates_kernel::<S, JAC>(s, &self.coef, s2, u, &mut self.zeta, &mut self.nu, self.jac.as_mut_slice());
         let (zeta, nu) = (&self.zeta[..s], &self.nu[..s]);
         let (mut sq, mut mx) = (0.0, 0.0f64);
         for k in 0..s {
@@ -428,13 +525,19 @@ struct Binary {
     or: RateCoef,
 }
 
-/// One evaluation of [`Binary`]: F = ζ_o − ζ_r, the scale max(ν_o, ν_r), dF/d ln T_o and d²F/d(ln T_o)².
+/// One evaluation of [`Binary`]: F = ζ_o − ζ_r and the scale max(ν_o, ν_r), with the parts of its
+/// derivatives in u = ln T_o (combined only where a step follows, [`BinaryRates::step`]): ζ_oo,
+/// s_o and s_r + s_o, ζ_or − ζ_ro and the t-parts q_or, q_ro.
 #[derive(Debug, Clone, Copy)]
 struct BinaryRates {
     f: f64,
     scale: f64,
-    df: f64,
-    d2f: f64,
+    zeta_oo: f64,
+    s_o: f64,
+    sum: f64,
+    dz: f64,
+    q_or: f64,
+    q_ro: f64,
 }
 
 impl BinaryRates {
@@ -444,17 +547,48 @@ impl BinaryRates {
         let f = (self.f / self.scale).abs();
         if f.is_finite() { f } else { f64::INFINITY }
     }
+
+    /// The step in u of Householder's method of order 4,
+    /// δ = n (1 + l₂/2)/(1 + l₂ + l₃/6) with n = −F/F′, l₂ = n F″/F′, l₃ = n² F‴/F′ (the root of the
+    /// cubic Taylor model to O(n⁴); quartic convergence), or Newton's n where the corrections are
+    /// large (|l₂| or |l₃| > 1). The derivatives (see [`Binary::eval`]), with φ = s_o/w²:
+    /// F′ = ζ_oo/2 + φ(ζ_or − ζ_ro) + q_or + q_ro,
+    /// F″ = ζ_oo/4 + φ(1−φ)(ζ_or − ζ_ro) + (2φ−1)q_or + (2φ+1)q_ro,
+    /// F‴ = ζ_oo/8 + φ(1 − 3φ(1−φ))(ζ_or − ζ_ro) + (1 − 3φ²)q_or + (1 + 3φ(2−φ))q_ro.
+    /// Not finite where F′ = 0.
+    #[inline(always)]
+    fn step(&self) -> f64 {
+        let (phi, dz, q_or, q_ro) = (self.s_o * (0.5 / self.sum), self.dz, self.q_or, self.q_ro);
+        let df = 0.5 * self.zeta_oo + phi * dz + q_or + q_ro;
+        let d2f = 0.25 * self.zeta_oo + phi * (1.0 - phi) * dz + (2.0 * phi - 1.0) * q_or + (2.0 * phi + 1.0) * q_ro;
+        let d3f = 0.125 * self.zeta_oo
+            + phi * (1.0 - 3.0 * phi * (1.0 - phi)) * dz
+            + (1.0 - 3.0 * phi * phi) * q_or
+            + (1.0 + 3.0 * phi * (2.0 - phi)) * q_ro;
+        let newton = -self.f / df;
+        let l2 = newton * d2f / df;
+        let l3 = newton * newton * d3f / df;
+        if l2.abs() <= 1.0 && l3.abs() <= 1.0 {
+            newton * (1.0 + 0.5 * l2) / (1.0 + l2 + l3 * (1.0 / 6.0))
+        } else {
+            newton
+        }
+    }
 }
 
 impl Binary {
+    #[inline(always)]
     fn new(p: &Pairs, r: usize) -> Self {
         let k = 2.0 * p.c.b / p.c.d;
         let (m, n, chi, sigma_dm1, eps) = (&p.m[..2], &p.n[..2], &p.chi[..4], &p.sigma_dm1[..4], &p.eps[..4]);
-        let coef = |ij: usize| RateCoef::new(k, sigma_dm1[ij], n[ij & 1] * chi[ij], eps[ij]);
-        // The pairs (r, r), (r, o), (o, r), (o, o) and the masses (m_r, m_o).
-        let (c00, c01, c10, c11) = (coef(0), coef(1), coef(2), coef(3));
-        let ((rr, ro, or, oo), (m_r, m_o)) =
-            if r == 0 { ((c00, c01, c10, c11), (m[0], m[1])) } else { ((c11, c10, c01, c00), (m[1], m[0])) };
+        // The pair (a, b) is 2a + b: (r, r) = 3r, (r, o) = r + 1, (o, r) = 2 − r, (o, o) = 3o.
+        let o = 1 - r;
+        let coef = |a: usize, b: usize| {
+            let ab = 2 * a + b;
+            RateCoef::new(k, sigma_dm1[ab], n[b] * chi[ab], eps[ab])
+        };
+        let (rr, ro, or, oo) = (coef(r, r), coef(r, o), coef(o, r), coef(o, o));
+        let (m_r, m_o) = (m[r], m[o]);
         let s_r = p.temperature / m_r;
         let w_rr = 2.0 * s_r.sqrt();
         let (zeta_rr, nu_rr, _) = rr.terms(w_rr, 1.0);
@@ -462,11 +596,14 @@ impl Binary {
         Self { s_r, u_r: 1.0 / s_r, s_o: p.temperature / m_o, zeta_rr, nu_rr, zeta_oo, nu_oo, ro, or }
     }
 
-    /// F, its scale and its first two derivatives in u = ln T_o at x = T_o/T_r. The cross pairs share
-    /// w = √(2(s_r + s_o)); with φ = ∂ln w/∂u = s_o/w² (∂φ/∂u = φ(1 − 2φ)) and the t-parts
-    /// q = wQt of [`RateCoef::terms`] (∂t_or/∂u = −t_or, ∂t_ro/∂u = t_ro):
+    /// F, its scale and the parts of its derivatives in u = ln T_o at x = T_o/T_r. The cross pairs
+    /// share w = √(2(s_r + s_o)); with φ = ∂ln w/∂u = s_o/w² (∂φ/∂u = φ(1 − 2φ)) and the t-parts
+    /// q = wQt of [`RateCoef::terms`] (∂t_or/∂u = −t_or, ∂t_ro/∂u = t_ro), writing ζ_or = A − q_or
+    /// (A = wP ∝ w: A′ = φA, A″ = φ(1−φ)A, A‴ = φ(1 − 3φ(1−φ))A; and q_or′ = (φ−1)q_or, …):
     /// ∂ζ_or/∂u = φζ_or + q_or, ∂²ζ_or/∂u² = φ(1−φ)ζ_or + (2φ−1)q_or,
-    /// ∂ζ_ro/∂u = φζ_ro − q_ro, ∂²ζ_ro/∂u² = φ(1−φ)ζ_ro − (2φ+1)q_ro, and ζ_oo ∝ e^{u/2}.
+    /// ∂³ζ_or/∂u³ = φ(1 − 3φ(1−φ))ζ_or + (1 − 3φ²)q_or,
+    /// ∂ζ_ro/∂u = φζ_ro − q_ro, ∂²ζ_ro/∂u² = φ(1−φ)ζ_ro − (2φ+1)q_ro,
+    /// ∂³ζ_ro/∂u³ = φ(1 − 3φ(1−φ))ζ_ro − (1 + 3φ(2−φ))q_ro, and ζ_oo ∝ e^{u/2}.
     #[inline(always)]
     fn eval(&self, x: f64) -> BinaryRates {
         let s_o = self.s_o * x;
@@ -476,13 +613,15 @@ impl Binary {
         let w = (2.0 * sum).sqrt();
         let (z_ro, nu_ro, q_ro) = self.ro.terms(w, s_o * self.u_r);
         let (z_or, nu_or, q_or) = self.or.terms(w, self.s_r / s_o);
-        let phi = s_o * (0.5 / sum);
-        let dz = z_or - z_ro;
         BinaryRates {
             f: (zeta_oo + z_or) - (self.zeta_rr + z_ro),
             scale: (nu_oo + nu_or).max(self.nu_rr + nu_ro),
-            df: 0.5 * zeta_oo + phi * dz + q_or + q_ro,
-            d2f: 0.25 * zeta_oo + phi * (1.0 - phi) * dz + (2.0 * phi - 1.0) * q_or + (2.0 * phi + 1.0) * q_ro,
+            zeta_oo,
+            s_o,
+            sum,
+            dz: z_or - z_ro,
+            q_or,
+            q_ro,
         }
     }
 }
@@ -575,10 +714,11 @@ impl HcsSolver {
         if sized::<S>(p.s) == 2 { self.newton_binary(p, r, opts) } else { self.newton_general::<S>(p, r, opts) }
     }
 
-    /// Damped Newton for s = 2 in x = g_o = e^{u_o}, with Halley's correction (steps ≤ 2 in u, Armijo
-    /// backtracking on the scaled residual; stopping and polishing as in
-    /// [`HcsSolver::newton_general`], the polishing step with the current derivatives, which are free
-    /// here).
+    /// Damped Newton for s = 2 in x = g_o = e^{u_o}, with the corrections of Householder's method of
+    /// order 4 ([`BinaryRates::step`]; steps ≤ 2 in u, Armijo backtracking on the scaled residual;
+    /// stopping and polishing as in [`HcsSolver::newton_general`], the polishing step with the
+    /// current derivatives, which are nearly free here). From γ = 1 on the benchmark workload this
+    /// takes 2 steps (3 evaluations) where Halley's cubic method took 2.6 (3.6).
     fn newton_binary(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
         // g_r = 1 on entry (see `solve_sized`, `bracket`, `continuation`); g_o is kept equal to x.
         let o = 1 - r;
@@ -592,12 +732,9 @@ impl HcsSolver {
             if converged && (res <= 1e-15 || polish || settled) {
                 return (true, it, res);
             }
-            // Halley's direction in u_o, δ = −(F/F′)/(1 − FF″/(2F′²)) (cubic convergence; the second
-            // derivative is nearly free here), or Newton's −F/F′ where the correction is large.
-            let newton = -e.f / e.df;
-            let l = newton * e.d2f / e.df;
-            let step = if l.abs() <= 1.0 { newton / (1.0 + 0.5 * l) } else { newton };
-            if e.df == 0.0 || !step.is_finite() {
+            // Householder's step of order 4 in u_o (the derivatives are nearly free here).
+            let step = e.step();
+            if !step.is_finite() {
                 return (converged, it, res);
             }
             let big = step.abs();
@@ -606,7 +743,7 @@ impl HcsSolver {
             let mut accepted = false;
             for _ in 0..tries {
                 // u_o + λδ
-                let xt = x * exp_step(lambda * step);
+                let xt = x * exp_step::<true>(lambda * step);
                 let et = b.eval(xt);
                 let r_new = et.residual();
                 let armijo = r_new * r_new <= (1.0 - 1e-4 * lambda) * (res * res);
@@ -670,7 +807,7 @@ impl HcsSolver {
                 let (g, step, trial) = (&self.g[..s], &self.step[..s], &mut self.trial[..s]);
                 for k in 0..s {
                     // u_k + λ δ_k
-                    trial[k] = g[k] * exp_step(lambda * step[k]);
+                    trial[k] = g[k] * exp_step::<false>(lambda * step[k]);
                 }
                 let c_res = contraction * res;
                 let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
@@ -828,7 +965,8 @@ impl HcsSolver {
         result
     }
 
-    /// γ_i = g_i/Σ_j x_j g_j, T_i = γ_i T, and ζ⁽⁰⁾ by [`cooling_rate`].
+    /// γ_i = g_i/Σ_j x_j g_j, T_i = γ_i T, the pair variables in `th`, and ζ⁽⁰⁾ (equal to
+    /// [`cooling_rate`]) from the [`CoolingTables`] of `th`.
     fn normalise<const S: usize>(&mut self, p: &Pairs, th: &mut Thermal, report: SolverReport) {
         let s = sized::<S>(p.s);
         let (g, n) = (&self.g[..s], &p.n[..s]);
@@ -838,8 +976,8 @@ impl HcsSolver {
             hcs.gamma[k] = g[k] / norm;
             hcs.t_i[k] = hcs.gamma[k] * p.temperature;
         }
-        th.update(p, &hcs.t_i);
-        hcs.zeta0 = cooling_rate_sized::<S>(p, th);
+        th.update_sized::<S>(p, &hcs.t_i);
+        hcs.zeta0 = th.cooling.update::<S>(p, &th.w);
         hcs.report = report;
     }
 }
@@ -866,11 +1004,8 @@ pub struct HcsDerivatives {
     jn: Mat,
     /// Z_ij = ζ_ij/(n_j χ_ij).
     z: Mat,
-    /// q_ij of [`solution_tables`] (read only without the two-moment form of ∂χ/∂n).
-    q: Mat,
     /// V_a,i = Σ_j n_j Z_ij ∂χ_ij/∂X_a, `[a * s + i]`.
     v: Vec<f64>,
-    rsum: Vec<f64>,
     /// The right-hand sides of the reduced system for j < s − 1 ((s − 1) × (s − 1)) and for
     /// j = s − 1 ((s − 1) × 1, so that both solves run with sizes known at compile time), then its
     /// solution v_lj.
@@ -889,9 +1024,7 @@ impl HcsDerivatives {
             jt: Mat::zeros(s, s),
             jn: Mat::zeros(s, s),
             z: Mat::zeros(s, s),
-            q: Mat::zeros(s, s),
             v: vec![0.0; 2 * s],
-            rsum: vec![0.0; s],
             rhs: Mat::zeros(m, m),
             rhs_last: Mat::zeros(m, 1),
             lu: Lu::new(m),
@@ -911,7 +1044,8 @@ impl HcsDerivatives {
     /// Σ_{l≠r} M_kl v_lj = −(∂ζ_k/∂n_j − ∂ζ_r/∂n_j) with the Newton matrix M_kl = ∂(ζ_k − ζ_r)/∂ln T_l
     /// ((s − 1) × (s − 1), a scalar for s = 2), and then a_j = (T − T_j − Σ_l n_l T_l v_lj)/Σ_l n_l T_l.
     /// Then ∂ζ⁽⁰⁾/∂n_j by differentiating seed Eq. (6.6b) (see [`cooling_rate`]) along the solution,
-    /// which keeps full precision as α → 1.
+    /// which keeps full precision as α → 1, from the [`CoolingTables`] of `th` (so `th` must be the
+    /// pair variables left by [`HcsSolver::solve`] for this state).
     pub fn update(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0))
     }
@@ -919,11 +1053,14 @@ impl HcsDerivatives {
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         let r = p.most_abundant();
-        // ∂ζ_k/∂ln T_l, Z_ij and the pair tables of ∂ζ⁽⁰⁾/∂n_k in one pass over pairs, then ∂ζ_i/∂n_k
-        // and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k; the part through ∂T_l/∂n_k follows the solve.
+        // ∂ζ_k/∂ln T_l and Z_ij in one pass over pairs, then ∂ζ_i/∂n_k and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k
+        // (the δ terms D_k from the solver's tables); the part through ∂T_l/∂n_k follows the solve.
+        let tables = &th.cooling;
+        self.dzeta0[..s].copy_from_slice(&tables.delta[..s]);
         match p.contact.moment_factors() {
             Some(f) => {
-                let h = solution_tables::<S, true>(p, th, Some(f), self);
+                solution_tables::<S, true>(p, th, Some(f), self);
+                let h = tables.h;
                 let (g0, g1) = (&f.weight[0][..s], &f.weight[1][..s]);
                 let (v0, v1) = (&self.v[..s], &self.v[s..2 * s]);
                 let (z, chi, jn) = (&self.z.as_slice()[..s * s], &p.chi[..s * s], &mut self.jn.as_mut_slice()[..s * s]);
@@ -941,11 +1078,11 @@ impl HcsDerivatives {
             }
             None => {
                 solution_tables::<S, false>(p, th, None, self);
-                density_jacobians::<S>(p, &self.z, &self.q, &mut self.v, &mut self.jn, &mut self.dzeta0);
+                density_jacobians::<S>(p, &self.z, &tables.q, &mut self.v, &mut self.jn, &mut self.dzeta0);
             }
         }
         self.solve_reduced::<S>(p, th, r)?;
-        cooling_rate_derivatives::<S>(p, zeta0, &self.dt, &self.rsum, &mut self.dzeta0);
+        cooling_rate_derivatives::<S>(p, zeta0, &self.dt, &tables.rsum, &mut self.dzeta0);
         Ok(())
     }
 
@@ -1031,30 +1168,24 @@ impl HcsDerivatives {
     }
 }
 
-/// The pair tables at the solution (`th`) for [`HcsDerivatives::update`]. Over ordered pairs:
+/// The pair tables at the solution (`th`) for [`HcsDerivatives::update`], over ordered pairs:
 /// Z_ij = (2B/d) σ_ij^(d−1) ε_ij w_ij [2 − ε_ij(1 + t_ij)] = ζ_ij/(n_j χ_ij) into `z` and the Jacobian
 /// ∂ζ_k/∂ln T_l into `jt` (as in [`rates_kernel`]), with `FACT` (the two-moment form
-/// ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k of `f`) also V_a,i = Σ_j n_j Z_ij F_a,ij into `v`. Over unordered pairs
-/// (c_ij, w_ij and n_i n_j are symmetric, α_ij = α_ji), the tables of ∂ζ⁽⁰⁾/∂n_k (seed Eq. (6.6b), see
-/// [`cooling_rate_derivatives`]) with c_ij = (1−α_ij²) m_ij^red σ_ij^(d−1): q_ij = c_ij w_ij³ n_i n_j
-/// into `q` (without `FACT`), the sums R_i = Σ_j (b_ij + b_ji)/m_i of b_ij = 3 c_ij χ_ij n_i n_j w_ij into
-/// `rsum`, the δ_ik n_j and n_i δ_jk terms Σ_j c_kj χ_kj w_kj³ n_j + Σ_i c_ik χ_ik w_ik³ n_i into
-/// `dzeta0`, and (with `FACT`) the returned H_a = Σ_ij q_ij F_a,ij.
+/// ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k of `f`) also V_a,i = Σ_j n_j Z_ij F_a,ij into `v`. The tables of
+/// ∂ζ⁽⁰⁾/∂n_k are the solver's [`CoolingTables`].
 #[inline(always)]
 fn solution_tables<const S: usize, const FACT: bool>(
     p: &Pairs,
     th: &Thermal,
     f: Option<crate::contact::MomentFactors<'_>>,
     d: &mut HcsDerivatives,
-) -> [f64; 2] {
+) {
     let s = sized::<S>(p.s);
     let k = 2.0 * p.c.b / p.c.d;
-    let (m, n, s_i) = (&p.m[..s], &p.n[..s], &th.s_i[..s]);
-    let (alpha, mu, chi) = (&p.alpha[..s * s], &p.mu[..s * s], &p.chi[..s * s]);
+    let (n, s_i, chi) = (&p.n[..s], &th.s_i[..s], &p.chi[..s * s]);
     let (sigma_dm1, eps, w, t) = (&p.sigma_dm1[..s * s], &p.eps[..s * s], &th.w[..s * s], &th.t[..s * s]);
-    let (z, jt, q) =
-        (&mut d.z.as_mut_slice()[..s * s], &mut d.jt.as_mut_slice()[..s * s], &mut d.q.as_mut_slice()[..s * s]);
-    let (rsum, out, v) = (&mut d.rsum[..s], &mut d.dzeta0[..s], &mut d.v[..2 * s]);
+    let (z, jt) = (&mut d.z.as_mut_slice()[..s * s], &mut d.jt.as_mut_slice()[..s * s]);
+    let v = &mut d.v[..2 * s];
     let (f0, f1): (&[f64], &[f64]) = match f {
         Some(f) if FACT => (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]),
         _ => (&[], &[]),
@@ -1090,56 +1221,17 @@ fn solution_tables<const S: usize, const FACT: bool>(
             v[s + i] = v1;
         }
     }
-    rsum.fill(0.0);
-    out.fill(0.0);
-    let mut h = [0.0; 2];
-    for i in 0..s {
-        let (ni, mi) = (n[i], m[i]);
-        for j in i..s {
-            let (ij, ji) = (i * s + j, j * s + i);
-            let w = w[ij];
-            // c_ij w_ij with m_ij^red = m_i μ_ji; χ_ij + χ_ji carries both orders of the pair (the
-            // diagonal once, as 2χ_ii added to species i only).
-            let cw = (1.0 - alpha[ij] * alpha[ij]) * mi * mu[ji] * sigma_dm1[ij] * w;
-            let cw3 = cw * w * w;
-            let nn = ni * n[j];
-            let chi2 = chi[ij] + chi[ji];
-            let b = 3.0 * cw * chi2 * nn;
-            let qij = cw3 * nn;
-            if j == i {
-                rsum[i] += b;
-                out[i] += cw3 * chi2 * ni;
-            } else {
-                rsum[i] += b;
-                rsum[j] += b;
-                out[i] += cw3 * chi2 * n[j];
-                out[j] += cw3 * chi2 * ni;
-            }
-            if FACT {
-                let half = if j == i { 0.5 } else { 1.0 };
-                h[0] += half * qij * (f0[ij] + f0[ji]);
-                h[1] += half * qij * (f1[ij] + f1[ji]);
-            } else {
-                q[ij] = qij;
-                q[ji] = qij;
-            }
-        }
-    }
-    for i in 0..s {
-        rsum[i] /= m[i];
-    }
-    h
 }
 
 /// Without the two-moment form of ∂χ/∂n: one pass over ∂χ_ij/∂n_k for two density derivatives at
 /// fixed T_l: ∂ζ_i/∂n_k (spec §3.3) into `jn`: with ζ_ij = n_j χ_ij Z_ij (`z` holds Z_ij),
 /// ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_j n_j Z_ij ∂χ_ij/∂n_k (written so that a zero density n_k is harmless);
-/// and the ∂χ term Σ_ij q_ij ∂χ_ij/∂n_k of ∂ζ⁽⁰⁾/∂n_k (`q` from [`solution_tables`]), added to
+/// and the ∂χ term Σ_ij q_ij ∂χ_ij/∂n_k of ∂ζ⁽⁰⁾/∂n_k (`q` of [`CoolingTables`]), added to
 /// `t`. `nz` is scratch for one row of n_j Z_ij.
-fn density_jacobians<const S: usize>(p: &Pairs, z: &Mat, q: &Mat, nz: &mut [f64], jn: &mut Mat, t: &mut [f64]) {
+fn density_jacobians<const S: usize>(p: &Pairs, z: &Mat, q: &[f64], nz: &mut [f64], jn: &mut Mat, t: &mut [f64]) {
     let s = sized::<S>(p.s);
     let (n, chi, nz, t) = (&p.n[..s], &p.chi[..s * s], &mut nz[..s], &mut t[..s]);
-    let (z, q, jn) = (&z.as_slice()[..s * s], &q.as_slice()[..s * s], &mut jn.as_mut_slice()[..s * s]);
+    let (z, q, jn) = (&z.as_slice()[..s * s], &q[..s * s], &mut jn.as_mut_slice()[..s * s]);
     for i in 0..s {
         let row = i * s..(i + 1) * s;
         let (z_i, q_i, chi_i, jn_i) = (&z[row.clone()], &q[row.clone()], &chi[row.clone()], &mut jn[row]);
@@ -1160,7 +1252,7 @@ fn density_jacobians<const S: usize>(p: &Pairs, z: &Mat, q: &Mat, nz: &mut [f64]
 }
 
 /// ∂ζ⁽⁰⁾/∂n_k of seed Eq. (6.6b), ζ⁽⁰⁾ = (B/(2dnT)) Σ_ij c_ij χ_ij n_i n_j w_ij³ with
-/// c_ij = (1−α²) m^red σ^(d−1): the density terms (in `t`, from [`solution_tables`] and
+/// c_ij = (1−α²) m^red σ^(d−1): the density terms (in `t`, D_k of [`CoolingTables`] and
 /// the ∂χ pass: the δ_ik n_j and n_i δ_jk terms and Σ_ij q_ij ∂χ_ij/∂n_k, q_ij = c_ij w_ij³ n_i n_j),
 /// plus ∂w_ij³/∂n_k = 3w_ij(∂T_i/∂n_k/m_i + ∂T_j/∂n_k/m_j), which sums to Σ_i R_i ∂T_i/∂n_k with
 /// R_i = Σ_j (b_ij + b_ji)/m_i, b_ij = 3 c_ij χ_ij n_i n_j w_ij (`rsum`); then −ζ⁽⁰⁾/n from the prefactor.
@@ -1178,5 +1270,37 @@ fn cooling_rate_derivatives<const S: usize>(p: &Pairs, zeta0: f64, dt: &Mat, rsu
     }
     for t_k in t.iter_mut() {
         *t_k = pre * *t_k - zeta0 / n_total;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::workload::Workload;
+
+    /// ζ⁽⁰⁾ read off the [`CoolingTables`] (½ Σ_k n_k D_k) equals seed Eq. (6.6b) summed over pairs
+    /// ([`cooling_rate`]) to round-off, on the random workload for s = 1 … 5.
+    #[test]
+    fn cooling_tables_give_the_cooling_rate() {
+        for s in 1..=5 {
+            let (states, w) = (20, Workload::generate(s, 20, 3));
+            let mut p = Pairs::for_mixture(&w.mixture);
+            let (mut solver, mut th) = (HcsSolver::new(s), Thermal::with_species(s));
+            for k in 0..states {
+                let species = k * s..(k + 1) * s;
+                p.m.copy_from_slice(&w.mass[species.clone()]);
+                p.diameter.copy_from_slice(&w.diameter[species.clone()]);
+                p.set_mechanics(Some(&w.restitution[k * s * s..(k + 1) * s * s]));
+                let n: Vec<f64> = w.volume_fraction[species]
+                    .iter()
+                    .zip(&p.diameter)
+                    .map(|(phi, d)| phi * 6.0 / (std::f64::consts::PI * d * d * d))
+                    .collect();
+                p.update(&n, w.temperature[k]);
+                solver.solve(&p, &mut th, &SolverOptions::default(), None).unwrap();
+                let (fused, direct) = (solver.hcs.zeta0, cooling_rate(&p, &th));
+                assert!((fused - direct).abs() <= 1e-14 * direct, "s = {s}: {fused} vs {direct}");
+            }
+        }
     }
 }
