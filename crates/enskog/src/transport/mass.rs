@@ -26,6 +26,9 @@ pub struct MassFlux {
     pub dp: Vec<f64>,
     /// Per-pair tables of one state (see [`PairTables`]).
     tables: PairTables,
+    /// K_il = ν_il − ν_ir of the reduced constrained systems, (s−1) × (s−1) (see
+    /// [`load_reduced_operator`]), and the factorisation buffer of the constrained systems.
+    reduced_nu: Mat,
     lu: Lu,
 }
 
@@ -50,6 +53,7 @@ impl PairTables {
 impl MassFlux {
     /// Buffers for s species.
     pub fn new(s: usize) -> Self {
+        let m = s.max(2) - 1;
         Self {
             thermal_diffusion: Mat::zeros(s, 1),
             force_mobility: Mat::zeros(s, s),
@@ -58,7 +62,8 @@ impl MassFlux {
             partial_pressure: vec![0.0; s],
             dp: vec![0.0; s],
             tables: PairTables::new(s),
-            lu: Lu::new(s),
+            reduced_nu: Mat::zeros(m, m),
+            lu: Lu::new(if s <= REDUCED_UP_TO { m } else { s }),
         }
     }
 
@@ -101,24 +106,26 @@ impl MassFlux {
         }
         let (m, n) = (&p.m[..s], &p.n[..s]);
         // The species of largest ρ_i, whose equation the constraint Σ_i X_i = 0 replaces.
-        let (rho, constrained) = (p.rho(), p.heaviest_component());
+        let (rho, c) = (p.rho(), Constraint::new::<S>(p.heaviest_component(), s));
         let p_i = &self.partial_pressure[..s];
         let pressure: f64 = p_i.iter().sum();
+        let lu = &mut self.lu;
+        if c.reduced {
+            load_reduced_operator::<S>(&mut self.reduced_nu, &self.nu, c.r);
+        }
+        let operator = if c.reduced { &self.reduced_nu } else { &self.nu };
 
         // Thermal diffusion, spec §8.2: Σ_j (ν_ij − ζ⁽⁰⁾δ_ij) D_j^T = b_i^T, b_i^T = (p_i − (ρ_i/ρ)p)/ρ.
-        load_constrained::<S>(&mut self.lu, &self.nu, -zeta0, constrained);
-        self.lu.factor::<S>("thermal diffusion (D_i^T)")?;
         let b_t = &mut self.thermal_diffusion.as_mut_slice()[..s];
         for (((b, &pi), &mi), &ni) in b_t.iter_mut().zip(p_i).zip(m).zip(n) {
             *b = (pi - mi * ni / rho * pressure) / rho;
         }
-        b_t[constrained] = 0.0;
-        self.lu.solve::<S>(&mut self.thermal_diffusion, "thermal diffusion (D_i^T)")?;
+        c.compact_rows::<1>(b_t);
+        let system = "thermal diffusion (D_i^T)";
+        c.solve::<S, 1>(lu, operator, -zeta0, &mut self.thermal_diffusion, system)?;
 
         // Mobility, spec §9: Σ_l (ν_il + ½ζ⁽⁰⁾δ_il) D_lj^F = −(ρ_i/m_j)(δ_ij − ρ_j/ρ)
         // = (ρ_i/ρ) n_j − δ_ij n_i.
-        load_constrained::<S>(&mut self.lu, &self.nu, 0.5 * zeta0, constrained);
-        self.lu.factor::<S>("mobility (D_ij^F)")?;
         let df = &mut self.force_mobility.as_mut_slice()[..s * s];
         for (i, df_i) in df.chunks_exact_mut(s).enumerate() {
             let x_i = m[i] * n[i] / rho;
@@ -127,13 +134,11 @@ impl MassFlux {
             }
             df_i[i] -= n[i];
         }
-        row_mut(df, constrained, s).fill(0.0);
-        self.lu.solve::<S>(&mut self.force_mobility, "mobility (D_ij^F)")?;
+        c.compact_rows::<S>(df);
+        c.solve::<S, S>(lu, operator, 0.5 * zeta0, &mut self.force_mobility, "mobility (D_ij^F)")?;
 
         // Ordinary diffusion, spec §10.1, with X_lj = m_l D_lj:
         // Σ_l (ν_il − ½ζ⁽⁰⁾δ_il) X_lj = (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j D_i^T − (ρ/(d m_j)) M̃_ij, Σ_l X_lj = 0.
-        load_constrained::<S>(&mut self.lu, &self.nu, -0.5 * zeta0, constrained);
-        self.lu.factor::<S>("ordinary diffusion (D_ij)")?;
         diffusion_rhs::<S>(
             p,
             der,
@@ -144,8 +149,9 @@ impl MassFlux {
             rho,
             &mut self.mutual_diffusion,
         );
-        row_mut(self.mutual_diffusion.as_mut_slice(), constrained, s).fill(0.0);
-        self.lu.solve::<S>(&mut self.mutual_diffusion, "ordinary diffusion (D_ij)")?;
+        c.compact_rows::<S>(self.mutual_diffusion.as_mut_slice());
+        let system = "ordinary diffusion (D_ij)";
+        c.solve::<S, S>(lu, operator, -0.5 * zeta0, &mut self.mutual_diffusion, system)?;
         let x = &mut self.mutual_diffusion.as_mut_slice()[..s * s];
         for (x_l, &ml) in x.chunks_exact_mut(s).zip(m) {
             let inv = 1.0 / ml;
@@ -157,16 +163,130 @@ impl MassFlux {
     }
 }
 
-/// Loads ν + shift·I into the factorisation buffer with row `constrained` replaced by the
-/// constraint Σ_i X_i = 0 (all ones; spec §14.1); the right-hand sides then get 0 in that row. The
-/// operators have column sums shift (Σ_i ν_ij = 0), so the equations imply the constraint when
-/// shift ≠ 0 and are singular at ζ⁽⁰⁾ = 0; with one equation replaced the system is equivalent and
-/// regular for every α (given Σ_i B_ij = 0). `constrained` should be a species with n > 0.
+/// Up to this many species the constrained systems are solved in the reduced form of
+/// [`load_reduced_operator`]; beyond it as s × s systems with equation r replaced by the constraint
+/// row (there the reduced systems, s − 1 rows with s right-hand-side columns, measured slower in the
+/// LU kernels: +0.7k instructions per state at s = 5).
+const REDUCED_UP_TO: usize = 3;
+
+/// The constraint Σ_i X_i = 0 of the mass-flux systems (spec §14.1), imposed in place of equation r
+/// (the species of largest ρ_i, so n_r > 0), and the layout of the right-hand sides it implies.
+#[derive(Debug, Clone, Copy)]
+struct Constraint {
+    r: usize,
+    s: usize,
+    /// Whether the systems are solved in the reduced (s−1) × (s−1) form.
+    reduced: bool,
+}
+
+impl Constraint {
+    #[inline(always)]
+    fn new<const S: usize>(r: usize, s: usize) -> Self {
+        let s = sized::<S>(s);
+        Self { r, s, reduced: s <= REDUCED_UP_TO }
+    }
+
+    /// The reduced layout of the right-hand sides has s − 1 rows: row i for each i ≠ r, except
+    /// that the last species s − 1 takes the row of the eliminated r (so that going between the
+    /// layouts moves one row). This moves right-hand sides written in the full layout (rows i = 0…s−1, `C` columns, 0: any; row r is
+    /// not used) into the reduced layout.
+    #[inline(always)]
+    fn compact_rows<const C: usize>(&self, x: &mut [f64]) {
+        let (r, s) = (self.r, self.s);
+        let cols = sized::<C>(x.len() / s);
+        if self.reduced && r != s - 1 {
+            for j in 0..cols {
+                x[r * cols + j] = x[(s - 1) * cols + j];
+            }
+        }
+    }
+
+    /// Solves the constrained system with operator ν + shift·I for the `C` columns (0: any) of `b`,
+    /// whose rows hold B_i (i ≠ r) in the reduced layout, overwriting them with the
+    /// full solution X. `operator` is K of [`load_reduced_operator`] in the reduced form, else ν.
+    /// Reduced: for s = 2 the 1 × 1 system is one division (through `Lu` it would cost the run-time
+    /// dispatch of a 1 × 1 factorisation), for s = 1 the constraint alone gives X = 0; then
+    /// X_r = −Σ_{i≠r} X_i. Full: ν + shift·I with row r replaced by ones (and B_r = 0).
+    #[inline(always)]
+    fn solve<const S: usize, const C: usize>(
+        &self,
+        lu: &mut Lu,
+        operator: &Mat,
+        shift: f64,
+        b: &mut Mat,
+        system: &'static str,
+    ) -> Result<(), Error> {
+        let (r, s, cols) = (self.r, sized::<S>(self.s), sized::<C>(b.cols()));
+        if !self.reduced {
+            lu.load_shifted::<S>(operator, shift);
+            row_mut(&mut lu.matrix().as_mut_slice()[..s * s], r, s).fill(1.0);
+            lu.factor::<S>(system)?;
+            b.as_mut_slice()[r * cols..(r + 1) * cols].fill(0.0);
+            return lu.solve::<S>(b, system);
+        }
+        let m = s - 1;
+        match s {
+            1 => {
+                b.fill(0.0);
+                return Ok(());
+            }
+            2 => {
+                let pivot = operator.as_slice()[0] + shift;
+                let inv = 1.0 / pivot;
+                let y = &mut b.as_mut_slice()[..cols];
+                for x in y.iter_mut() {
+                    *x *= inv;
+                }
+                if pivot == 0.0 || !crate::linalg::all_finite(y) {
+                    return Err(Error::Singular { system });
+                }
+            }
+            _ => {
+                let (k, a) = (&operator.as_slice()[..m * m], &mut lu.matrix().as_mut_slice()[..m * m]);
+                a.copy_from_slice(k);
+                for i in 0..m {
+                    a[i * m + i] += shift;
+                }
+                lu.factor_reduced::<S>(system)?;
+                lu.solve_reduced::<S>(b, system)?;
+            }
+        }
+        // Back to the full layout: the row of r to row s − 1, then X_r from the constraint.
+        let x = &mut b.as_mut_slice()[..s * cols];
+        if r != m {
+            for j in 0..cols {
+                x[m * cols + j] = x[r * cols + j];
+            }
+        }
+        for j in 0..cols {
+            let sum: f64 = (0..s).filter(|&i| i != r).map(|i| x[i * cols + j]).sum();
+            x[r * cols + j] = -sum;
+        }
+        Ok(())
+    }
+}
+
+/// The constrained mass-flux operators with the unknown X_r eliminated (spec §14.1): the systems
+/// Σ_l (ν_il + shift·δ_il) X_l = B_i (i ≠ r) with Σ_l X_l = 0 (which replaces equation r) are,
+/// substituting X_r = −Σ_{l≠r} X_l, the (s−1) × (s−1) systems
+/// Σ_{l≠r} (K_il + shift·δ_il) X_l = B_i (i, l ≠ r), K_il = ν_il − ν_ir,
+/// one K for all three shifts (−ζ⁽⁰⁾, ½ζ⁽⁰⁾, −½ζ⁽⁰⁾). The operators ν + shift·I have column sums
+/// shift (Σ_i ν_ij = 0), so the equations imply the constraint when shift ≠ 0 and are singular at
+/// ζ⁽⁰⁾ = 0; the constrained (and so the reduced) system is equivalent and regular for every α
+/// (given Σ_i B_i = 0). Loads K into `k` (row-major (s−1) × (s−1), rows and columns in the reduced
+/// layout of [`Constraint::compact_rows`]).
 #[inline(always)]
-fn load_constrained<const S: usize>(lu: &mut Lu, nu: &Mat, shift: f64, constrained: usize) {
+fn load_reduced_operator<const S: usize>(k: &mut Mat, nu: &Mat, r: usize) {
     let s = sized::<S>(nu.rows());
-    lu.load_shifted::<S>(nu, shift);
-    row_mut(&mut lu.matrix().as_mut_slice()[..s * s], constrained, s).fill(1.0);
+    let (m, slot) = (s - 1, |i: usize| if i == s - 1 { r } else { i });
+    let (nu, k) = (&nu.as_slice()[..s * s], &mut k.as_mut_slice()[..m * m]);
+    for i in (0..s).filter(|&i| i != r) {
+        let (nu_i, k_i) = (row(nu, i, s), &mut k[slot(i) * m..][..m]);
+        let nu_ir = nu_i[r];
+        for l in (0..s).filter(|&l| l != r) {
+            k_i[slot(l)] = nu_i[l] - nu_ir;
+        }
+    }
 }
 
 /// Row i (length s) of an s × s row-major pair table.
