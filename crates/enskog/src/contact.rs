@@ -99,45 +99,51 @@ fn bmcsl_g<D: DualNum<Primitive = f64> + Copy>(x: D) -> D {
     }
 }
 
-/// Terms of the series of G″ kept at most (48³·0.25⁴⁶ < 1e-22).
-const G_TERMS: usize = 48;
+/// Terms kept of the series S(v) = Σ_k v^k/(2k+3) and its derivatives (v ≤ 1/49 where they are
+/// used; the neglected tail of S″, the slowest, is below 14·49⁻¹² < 1e-18 relative).
+const S_TERMS: usize = 12;
 
-/// The series coefficients of (G, G′, G″) at x^k: c_k, (k+1)c_{k+1}, (k+2)(k+1)c_{k+2}, with
-/// c_k = k + 2 − 1/(k+2) (see [`bmcsl_g`]).
-static G_SERIES: [[f64; 3]; G_TERMS] = {
-    const fn c(k: usize) -> f64 {
-        let k2 = k as f64 + 2.0;
-        k2 - 1.0 / k2
-    }
-    let mut t = [[0.0; 3]; G_TERMS];
+/// The series coefficients of (S, S′, S″) at v^k: 1/(2k+3), (k+1)/(2k+5), (k+1)(k+2)/(2k+7).
+static S_SERIES: [[f64; 3]; S_TERMS] = {
+    let mut t = [[0.0; 3]; S_TERMS];
     let mut k = 0;
-    while k < G_TERMS {
+    while k < S_TERMS {
         let kf = k as f64;
-        t[k] = [c(k), (kf + 1.0) * c(k + 1), (kf + 2.0) * (kf + 1.0) * c(k + 2)];
+        t[k] = [1.0 / (2.0 * kf + 3.0), (kf + 1.0) / (2.0 * kf + 5.0), (kf + 1.0) * (kf + 2.0) / (2.0 * kf + 7.0)];
         k += 1;
     }
     t
 };
 
-/// (G, G′, G″) of [`bmcsl_g`] in plain f64, for the closed-form Hessian: for x < 1/4 the series
-/// [`G_SERIES`] summed forward until the terms of G″ (the slowest) fall below 1e-17·G″;
-/// otherwise the derivatives of the closed form, with y = 1 − x, L = ln y:
+/// (G, G′, G″) of [`bmcsl_g`] in plain f64, for the closed-form Hessian. For x < 1/4, with
+/// G = C − R split into C(x) = Σ_k (k+2)x^k = 1/y + 1/y² (y = 1 − x; C′ = 1/y² + 2/y³,
+/// C″ = 2/y³ + 6/y⁴) and R(x) = Σ_k x^k/(k+2) = (−ln(1−x) − x)/x², R from the series of
+/// −ln(1−x) = 2 artanh(u), u = x/(2−x), whose first term cancels the −x exactly:
+/// R = w + T S(v), w = 1/(2−x), T = 2xw³, v = u², S(v) = Σ_k v^k/(2k+3);
+/// with v′ = 2T, T′ = 2w³(1 + 3xw), T″ = 12w⁴(1 + 2xw):
+/// R′ = w² + T′S + 2T²S′, R″ = 2w³ + T″S + 6TT′S′ + 4T³S″ (every term positive; v ≤ 1/49, so
+/// [`S_TERMS`] terms). Otherwise the derivatives of the closed form, with y = 1 − x, L = ln y:
 /// G′ = −1/(yx²) − 2L/x³ + (2x − y)/(x²y³),
 /// G″ = 4/(yx³) − 1/(y²x²) + 6L/x⁴ + 2/(x³y²) − 4/(x²y³) + 6/(xy⁴).
 fn bmcsl_g_derivatives(x: f64) -> (f64, f64, f64) {
     if x < 0.25 {
-        let (mut g, mut g1, mut g2, mut xk) = (0.0, 0.0, 0.0, 1.0);
-        for &[c0, c1, c2] in &G_SERIES {
-            let t2 = c2 * xk;
-            g += c0 * xk;
-            g1 += c1 * xk;
-            g2 += t2;
-            if t2 < 1e-17 * g2 {
-                break;
-            }
-            xk *= x;
-        }
-        (g, g1, g2)
+        let iy = 1.0 / (1.0 - x);
+        let (iy2, iy3) = (iy * iy, iy * iy * iy);
+        let (c, c1, c2) = (iy + iy2, iy2 + 2.0 * iy3, 2.0 * iy3 + 6.0 * iy2 * iy2);
+        let w = 1.0 / (2.0 - x);
+        let (xw, w2) = (x * w, w * w);
+        let (v, w3) = (xw * xw, w2 * w);
+        let (s, s1, s2) = S_SERIES
+            .iter()
+            .rev()
+            .fold((0.0, 0.0, 0.0), |(a, b, c), &[k0, k1, k2]| (a * v + k0, b * v + k1, c * v + k2));
+        let t = 2.0 * x * w3;
+        let t1 = 2.0 * w3 * (1.0 + 3.0 * xw);
+        let t2 = 12.0 * w2 * w2 * (1.0 + 2.0 * xw);
+        let r = w + t * s;
+        let r1 = w2 + t1 * s + 2.0 * t * t * s1;
+        let r2 = 2.0 * w3 + t2 * s + 6.0 * t * t1 * s1 + 4.0 * t * t * t * s2;
+        (c - r, c1 - r1, c2 - r2)
     } else {
         let y = 1.0 - x;
         let l = y.ln();
