@@ -62,6 +62,7 @@ impl ContactValue for Bmcsl {
     /// Hessian of ψ in ξ_k = (π/6)M_k (spec §10.2 H_ab, regrouped with the series form of G; y = 1 − ξ₃):
     /// H₀₃ = 1/y, H₁₂ = 3/y, H₁₃ = 3ξ₂/y², H₂₂ = 6ξ₂G, H₂₃ = 3ξ₁/y² + 3ξ₂²G′,
     /// H₃₃ = ξ₀/y² + 6ξ₁ξ₂/y³ + ξ₂³G″; in the moments, ∂²(βf^ex)/∂M_a∂M_b = (π/6) H_ab.
+    #[inline]
     fn moment_hessian(&self, moments: [f64; 4]) -> [[f64; 4]; 4] {
         let c = std::f64::consts::PI / 6.0;
         let [x0, x1, x2, x3] = moments.map(|m| m * c);
@@ -115,21 +116,22 @@ static S_SERIES: [[f64; 3]; S_TERMS] = {
     t
 };
 
-/// (G, G′, G″) of [`bmcsl_g`] in plain f64, for the closed-form Hessian. For x < 1/4, with
-/// G = C − R split into C(x) = Σ_k (k+2)x^k = 1/y + 1/y² (y = 1 − x; C′ = 1/y² + 2/y³,
-/// C″ = 2/y³ + 6/y⁴) and R(x) = Σ_k x^k/(k+2) = (−ln(1−x) − x)/x², R from the series of
-/// −ln(1−x) = 2 artanh(u), u = x/(2−x), whose first term cancels the −x exactly:
-/// R = w + T S(v), w = 1/(2−x), T = 2xw³, v = u², S(v) = Σ_k v^k/(2k+3);
-/// with v′ = 2T, T′ = 2w³(1 + 3xw), T″ = 12w⁴(1 + 2xw):
+/// (G, G′, G″) of [`bmcsl_g`] in plain f64, for the closed-form Hessian, from G = C − R with
+/// C(x) = Σ_k (k+2)x^k = 1/y + 1/y² (y = 1 − x; C′ = 1/y² + 2/y³, C″ = 2/y³ + 6/y⁴, exact) and
+/// R(x) = Σ_k x^k/(k+2) = (−ln y − x)/x².
+///
+/// For x ≥ 1/4 R directly: R′ = (1/y − 2R)/x, R″ = (1/y² − 4/y + 6R)/x².
+///
+/// For x < 1/4 (where that form loses ~ε/x³) the series of −ln(1−x) = 2 artanh(u), u = x/(2−x),
+/// whose first term cancels the −x exactly: R = w + T S(v), w = 1/(2−x), T = 2xw³, v = u²,
+/// S(v) = Σ_k v^k/(2k+3); with v′ = 2T, T′ = 2w³(1 + 3xw), T″ = 12w⁴(1 + 2xw):
 /// R′ = w² + T′S + 2T²S′, R″ = 2w³ + T″S + 6TT′S′ + 4T³S″ (every term positive; v ≤ 1/49, so
-/// [`S_TERMS`] terms). Otherwise the derivatives of the closed form, with y = 1 − x, L = ln y:
-/// G′ = −1/(yx²) − 2L/x³ + (2x − y)/(x²y³),
-/// G″ = 4/(yx³) − 1/(y²x²) + 6L/x⁴ + 2/(x³y²) − 4/(x²y³) + 6/(xy⁴).
+/// [`S_TERMS`] terms).
 fn bmcsl_g_derivatives(x: f64) -> (f64, f64, f64) {
-    if x < 0.25 {
-        let iy = 1.0 / (1.0 - x);
-        let (iy2, iy3) = (iy * iy, iy * iy * iy);
-        let (c, c1, c2) = (iy + iy2, iy2 + 2.0 * iy3, 2.0 * iy3 + 6.0 * iy2 * iy2);
+    let iy = 1.0 / (1.0 - x);
+    let (iy2, iy3) = (iy * iy, iy * iy * iy);
+    let (c, c1, c2) = (iy + iy2, iy2 + 2.0 * iy3, 2.0 * iy3 + 6.0 * iy2 * iy2);
+    let (r, r1, r2) = if x < 0.25 {
         let w = 1.0 / (2.0 - x);
         let (xw, w2) = (x * w, w * w);
         let (v, w3) = (xw * xw, w2 * w);
@@ -141,20 +143,13 @@ fn bmcsl_g_derivatives(x: f64) -> (f64, f64, f64) {
         let t1 = 2.0 * w3 * (1.0 + 3.0 * xw);
         let t2 = 12.0 * w2 * w2 * (1.0 + 2.0 * xw);
         let r = w + t * s;
-        let r1 = w2 + t1 * s + 2.0 * t * t * s1;
-        let r2 = 2.0 * w3 + t2 * s + 6.0 * t * t1 * s1 + 4.0 * t * t * t * s2;
-        (c - r, c1 - r1, c2 - r2)
+        (r, w2 + t1 * s + 2.0 * t * t * s1, 2.0 * w3 + t2 * s + 6.0 * t * t1 * s1 + 4.0 * t * t * t * s2)
     } else {
-        let y = 1.0 - x;
-        let l = y.ln();
-        let (x2, y2) = (x * x, y * y);
-        let (x3, y3) = (x2 * x, y2 * y);
-        let g = l / x2 + 1.0 / (x * y2);
-        let g1 = -1.0 / (y * x2) - 2.0 * l / x3 + (2.0 * x - y) / (x2 * y3);
-        let g2 = 4.0 / (y * x3) - 1.0 / (y2 * x2) + 6.0 * l / (x2 * x2) + 2.0 / (x3 * y2) - 4.0 / (x2 * y3)
-            + 6.0 / (x * y2 * y2);
-        (g, g1, g2)
-    }
+        let ix = 1.0 / x;
+        let r = (-(1.0 - x).ln() - x) * ix * ix;
+        (r, ix * (iy - 2.0 * r), ix * ix * (iy2 - 4.0 * iy + 6.0 * r))
+    };
+    (c - r, c1 - r1, c2 - r2)
 }
 
 /// Contact values for hard disks, spec §2.2 (Jenkins–Mancini form):
