@@ -27,8 +27,10 @@ pub struct MassFlux {
     /// Per-pair tables of one state (see [`PairTables`]).
     tables: PairTables,
     /// K_il = ν_il − ν_ir of the reduced constrained systems, (s−1) × (s−1) (see
-    /// [`load_reduced_operator`]), and the factorisation buffer of the constrained systems.
+    /// [`load_reduced_operator`]), and the factorisation buffers of the reduced and the s × s
+    /// constrained systems.
     reduced_nu: Mat,
+    lu_reduced: Lu,
     lu: Lu,
 }
 
@@ -63,7 +65,8 @@ impl MassFlux {
             dp: vec![0.0; s],
             tables: PairTables::new(s),
             reduced_nu: Mat::zeros(m, m),
-            lu: Lu::new(if s <= REDUCED_UP_TO { m } else { s }),
+            lu_reduced: Lu::new(m),
+            lu: Lu::new(s),
         }
     }
 
@@ -109,20 +112,25 @@ impl MassFlux {
         let (rho, c) = (p.rho(), Constraint::new::<S>(p.heaviest_component(), s));
         let p_i = &self.partial_pressure[..s];
         let pressure: f64 = p_i.iter().sum();
-        let lu = &mut self.lu;
-        if c.reduced {
+        // The one-column system is solved reduced for every compile-time size (see `REDUCED_UP_TO`).
+        let c_t = Constraint { reduced: S > 0, ..c };
+        if c_t.reduced {
             load_reduced_operator::<S>(&mut self.reduced_nu, &self.nu, c.r);
         }
-        let operator = if c.reduced { &self.reduced_nu } else { &self.nu };
 
         // Thermal diffusion, spec §8.2: Σ_j (ν_ij − ζ⁽⁰⁾δ_ij) D_j^T = b_i^T, b_i^T = (p_i − (ρ_i/ρ)p)/ρ.
         let b_t = &mut self.thermal_diffusion.as_mut_slice()[..s];
         for (((b, &pi), &mi), &ni) in b_t.iter_mut().zip(p_i).zip(m).zip(n) {
             *b = (pi - mi * ni / rho * pressure) / rho;
         }
-        c.compact_rows::<1>(b_t);
+        c_t.compact_rows::<1>(b_t);
         let system = "thermal diffusion (D_i^T)";
-        c.solve::<S, 1>(lu, operator, -zeta0, &mut self.thermal_diffusion, system)?;
+        let (lu, operator) =
+            if c_t.reduced { (&mut self.lu_reduced, &self.reduced_nu) } else { (&mut self.lu, &self.nu) };
+        c_t.solve::<S, 1>(lu, operator, -zeta0, &mut self.thermal_diffusion, system)?;
+
+        let (lu, operator) =
+            if c.reduced { (&mut self.lu_reduced, &self.reduced_nu) } else { (&mut self.lu, &self.nu) };
 
         // Mobility, spec §9: Σ_l (ν_il + ½ζ⁽⁰⁾δ_il) D_lj^F = −(ρ_i/m_j)(δ_ij − ρ_j/ρ)
         // = (ρ_i/ρ) n_j − δ_ij n_i.
@@ -163,10 +171,12 @@ impl MassFlux {
     }
 }
 
-/// Up to this many species the constrained systems are solved in the reduced form of
-/// [`load_reduced_operator`]; beyond it as s × s systems with equation r replaced by the constraint
-/// row (there the reduced systems, s − 1 rows with s right-hand-side columns, measured slower in the
-/// LU kernels: +0.7k instructions per state at s = 5).
+/// Up to this many species the constrained systems with s right-hand-side columns (D_ij^F, D_ij) are
+/// solved in the reduced form of [`load_reduced_operator`]; beyond it as s × s systems with
+/// equation r replaced by the constraint row (there the reduced systems, s − 1 rows with s
+/// columns, measured slower in the LU kernels, which do not specialise that shape: +0.7k
+/// instructions per state at s = 5). The one-column system (D_i^T) is solved reduced for every
+/// compile-time size (s ≤ 5; −0.13k at s = 5), as s × s for the run-time sizes (+1.2k at s = 10).
 const REDUCED_UP_TO: usize = 3;
 
 /// The constraint Σ_i X_i = 0 of the mass-flux systems (spec §14.1), imposed in place of equation r
