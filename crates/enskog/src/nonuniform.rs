@@ -131,21 +131,24 @@ impl Nonuniform {
         let (n, sigma_d, chi) = (&p.n[..s], &p.sigma_d[..s * s], &p.chi[..s * s]);
         let lap = &mut self.lu.matrix().as_mut_slice()[..m * m];
         let rhs = &mut self.rhs.as_mut_slice()[..m * s];
-        // Equation i ≠ r at reduced index i − [i > r] (and the column of a_r dropped).
-        let reduced = |i: usize| i - usize::from(i > r);
-        for i in (0..s).filter(|&i| i != r) {
-            let ii = reduced(i);
+        // Equation (and unknown) i ≠ r at reduced index ii, i = species(ii): ii itself, except that
+        // the last species s − 1 takes the index of r (loops over ii then have compile-time bounds).
+        let species = |ii: usize| if ii == r { s - 1 } else { ii };
+        for (ii, row) in lap.chunks_exact_mut(m).enumerate() {
+            let i = species(ii);
             reduced_source_row::<S>(p, &self.dmu, i, &mut rhs[ii * s..(ii + 1) * s]);
             let (sd_i, chi_i) = (&sigma_d[i * s..(i + 1) * s], &chi[i * s..(i + 1) * s]);
             let w = |l: usize| n[l] * sd_i[l] * chi_i[l];
-            let row = &mut lap[ii * m..(ii + 1) * m];
-            for l in 0..r {
-                row[l] = -w(l);
+            for (ll, x) in row.iter_mut().enumerate() {
+                *x = -w(species(ll));
             }
-            for l in r + 1..s {
-                row[l - 1] = -w(l);
+            let mut diagonal = 0.0;
+            for l in 0..s {
+                if l != i {
+                    diagonal += w(l);
+                }
             }
-            row[ii] = (0..s).filter(|&l| l != i).fold(0.0, |sum, l| sum + w(l));
+            row[ii] = diagonal;
         }
         if m == 1 {
             // s = 2: the 1 × 1 system by one division (routing it through `Lu` costs ≈ 110
@@ -169,8 +172,8 @@ impl Nonuniform {
         for j in 0..s {
             a_by_j[j * s + r] = 0.0;
         }
-        for i in (0..s).filter(|&i| i != r) {
-            let row = &rhs[reduced(i) * s..(reduced(i) + 1) * s];
+        for (ii, row) in rhs.chunks_exact(s).enumerate() {
+            let i = species(ii);
             for j in 0..s {
                 a_by_j[j * s + i] = row[j];
             }
