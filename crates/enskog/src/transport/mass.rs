@@ -261,15 +261,12 @@ impl Constraint {
                 lu.solve_reduced::<S>(b, system)?;
             }
         }
-        // Back to the full layout: the row of r to row s − 1, then X_r from the constraint.
+        // Back to the full layout: X_r = −Σ_{i≠r} X_i over the reduced rows, the row of r to row
+        // s − 1 (a no-op for r = s − 1), then X_r.
         let x = &mut b.as_mut_slice()[..s * cols];
-        if r != m {
-            for j in 0..cols {
-                x[m * cols + j] = x[r * cols + j];
-            }
-        }
         for j in 0..cols {
-            let sum: f64 = (0..s).filter(|&i| i != r).map(|i| x[i * cols + j]).sum();
+            let sum: f64 = (0..m).map(|ii| x[ii * cols + j]).sum();
+            x[m * cols + j] = x[r * cols + j];
             x[r * cols + j] = -sum;
         }
         Ok(())
@@ -288,13 +285,15 @@ impl Constraint {
 #[inline(always)]
 fn load_reduced_operator<const S: usize>(k: &mut Mat, nu: &Mat, r: usize) {
     let s = sized::<S>(nu.rows());
-    let (m, slot) = (s - 1, |i: usize| if i == s - 1 { r } else { i });
+    let m = s - 1;
+    // Reduced index ii ↔ species ii, except that s − 1 takes the index of r.
+    let species = |ii: usize| if ii == r { s - 1 } else { ii };
     let (nu, k) = (&nu.as_slice()[..s * s], &mut k.as_mut_slice()[..m * m]);
-    for i in (0..s).filter(|&i| i != r) {
-        let (nu_i, k_i) = (row(nu, i, s), &mut k[slot(i) * m..][..m]);
+    for (ii, k_i) in k.chunks_exact_mut(m).enumerate() {
+        let nu_i = row(nu, species(ii), s);
         let nu_ir = nu_i[r];
-        for l in (0..s).filter(|&l| l != r) {
-            k_i[slot(l)] = nu_i[l] - nu_ir;
+        for (ll, x) in k_i.iter_mut().enumerate() {
+            *x = nu_i[species(ll)] - nu_ir;
         }
     }
 }
