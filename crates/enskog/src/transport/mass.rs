@@ -286,6 +286,9 @@ impl Constraint {
 fn load_reduced_operator<const S: usize>(k: &mut Mat, nu: &Mat, r: usize) {
     let s = sized::<S>(nu.rows());
     let m = s - 1;
+    if m == 0 {
+        return; // s = 1: the constraint alone (see `Constraint::solve`)
+    }
     // Reduced index ii ↔ species ii, except that s − 1 takes the index of r.
     let species = |ii: usize| if ii == r { s - 1 } else { ii };
     let (nu, k) = (&nu.as_slice()[..s * s], &mut k.as_mut_slice()[..m * m]);
