@@ -100,9 +100,25 @@ fn bmcsl_g<D: DualNum<Primitive = f64> + Copy>(x: D) -> D {
     }
 }
 
-/// Terms kept of the series S(v) = Σ_k v^k/(2k+3) and its derivatives (v ≤ 1/49 where they are
-/// used; the neglected tail of S″, the slowest, is below 14·49⁻¹² < 1e-18 relative).
+/// Terms kept at most of the series S(v) = Σ_k v^k/(2k+3) and its derivatives (v ≤ 1/49 where
+/// they are used; see [`s_series`]).
 const S_TERMS: usize = 12;
+
+/// (S, S′, S″) at v from the first N terms of [`S_SERIES`] (Horner, N fixed so that it unrolls):
+/// N = 6 for v < 2⁻¹⁰ and N = [`S_TERMS`] for v ≤ 1/49, so that the neglected v^N is below 2⁻⁶⁰
+/// (≈ 8.7e-19; 49⁻¹² ≈ 5e-21). Relative to S, S′ and S″ the tails are then below 1e-18, 1e-18
+/// and 2e-17 (S″ enters G″ with the weight 4T³ < 4e-3).
+#[inline(always)]
+fn s_series(v: f64) -> (f64, f64, f64) {
+    #[inline(always)]
+    fn horner<const N: usize>(v: f64) -> (f64, f64, f64) {
+        S_SERIES[..N]
+            .iter()
+            .rev()
+            .fold((0.0, 0.0, 0.0), |(a, b, c), &[k0, k1, k2]| (a * v + k0, b * v + k1, c * v + k2))
+    }
+    if v < 1.0 / 1024.0 { horner::<6>(v) } else { horner::<S_TERMS>(v) }
+}
 
 /// The series coefficients of (S, S′, S″) at v^k: 1/(2k+3), (k+1)/(2k+5), (k+1)(k+2)/(2k+7).
 static S_SERIES: [[f64; 3]; S_TERMS] = {
@@ -125,8 +141,8 @@ static S_SERIES: [[f64; 3]; S_TERMS] = {
 /// For x < 1/4 (where that form loses ~ε/x³) the series of −ln(1−x) = 2 artanh(u), u = x/(2−x),
 /// whose first term cancels the −x exactly: R = w + T S(v), w = 1/(2−x), T = 2xw³, v = u²,
 /// S(v) = Σ_k v^k/(2k+3); with v′ = 2T, T′ = 2w³(1 + 3xw), T″ = 12w⁴(1 + 2xw):
-/// R′ = w² + T′S + 2T²S′, R″ = 2w³ + T″S + 6TT′S′ + 4T³S″ (every term positive; v ≤ 1/49, so
-/// [`S_TERMS`] terms).
+/// R′ = w² + T′S + 2T²S′, R″ = 2w³ + T″S + 6TT′S′ + 4T³S″ (every term positive; v ≤ 1/49, the
+/// series by [`s_series`]).
 fn bmcsl_g_derivatives(x: f64) -> (f64, f64, f64) {
     let iy = 1.0 / (1.0 - x);
     let (iy2, iy3) = (iy * iy, iy * iy * iy);
@@ -135,10 +151,7 @@ fn bmcsl_g_derivatives(x: f64) -> (f64, f64, f64) {
         let w = 1.0 / (2.0 - x);
         let (xw, w2) = (x * w, w * w);
         let (v, w3) = (xw * xw, w2 * w);
-        let (s, s1, s2) = S_SERIES
-            .iter()
-            .rev()
-            .fold((0.0, 0.0, 0.0), |(a, b, c), &[k0, k1, k2]| (a * v + k0, b * v + k1, c * v + k2));
+        let (s, s1, s2) = s_series(v);
         let t = 2.0 * x * w3;
         let t1 = 2.0 * w3 * (1.0 + 3.0 * xw);
         let t2 = 12.0 * w2 * w2 * (1.0 + 2.0 * xw);
