@@ -30,8 +30,8 @@ pub struct MassFlux {
     /// [`load_reduced_operator`]), and the factorisation buffers of the reduced and the s × s
     /// constrained systems.
     reduced_nu: Mat,
-    lu_reduced: Lu,
     lu: Lu,
+    blocks: ColumnBlocks,
 }
 
 /// Per-pair factors of one state, filled by [`pair_pass`] and used by [`diffusion_rhs`] (s × s
@@ -65,8 +65,8 @@ impl MassFlux {
             dp: vec![0.0; s],
             tables: PairTables::new(s),
             reduced_nu: Mat::zeros(m, m),
-            lu_reduced: Lu::new(m),
-            lu: Lu::new(s),
+            lu: Lu::new(if s <= COMPILE_TIME_SIZES { m } else { s }),
+            blocks: ColumnBlocks { square: Mat::zeros(m, m), last: Mat::zeros(m, 1) },
         }
     }
 
@@ -112,25 +112,19 @@ impl MassFlux {
         let (rho, c) = (p.rho(), Constraint::new::<S>(p.heaviest_component(), s));
         let p_i = &self.partial_pressure[..s];
         let pressure: f64 = p_i.iter().sum();
-        // The one-column system is solved reduced for every compile-time size (see `REDUCED_UP_TO`).
-        let c_t = Constraint { reduced: S > 0, ..c };
-        if c_t.reduced {
+        if c.reduced {
             load_reduced_operator::<S>(&mut self.reduced_nu, &self.nu, c.r);
         }
+        let (lu, operator) = (&mut self.lu, if c.reduced { &self.reduced_nu } else { &self.nu });
 
         // Thermal diffusion, spec §8.2: Σ_j (ν_ij − ζ⁽⁰⁾δ_ij) D_j^T = b_i^T, b_i^T = (p_i − (ρ_i/ρ)p)/ρ.
         let b_t = &mut self.thermal_diffusion.as_mut_slice()[..s];
         for (((b, &pi), &mi), &ni) in b_t.iter_mut().zip(p_i).zip(m).zip(n) {
             *b = (pi - mi * ni / rho * pressure) / rho;
         }
-        c_t.compact_rows::<1>(b_t);
+        c.compact_rows::<1>(b_t);
         let system = "thermal diffusion (D_i^T)";
-        let (lu, operator) =
-            if c_t.reduced { (&mut self.lu_reduced, &self.reduced_nu) } else { (&mut self.lu, &self.nu) };
-        c_t.solve::<S, 1>(lu, operator, -zeta0, &mut self.thermal_diffusion, system)?;
-
-        let (lu, operator) =
-            if c.reduced { (&mut self.lu_reduced, &self.reduced_nu) } else { (&mut self.lu, &self.nu) };
+        c.solve::<S, 1>(lu, operator, -zeta0, &mut self.thermal_diffusion, &mut self.blocks, system)?;
 
         // Mobility, spec §9: Σ_l (ν_il + ½ζ⁽⁰⁾δ_il) D_lj^F = −(ρ_i/m_j)(δ_ij − ρ_j/ρ)
         // = (ρ_i/ρ) n_j − δ_ij n_i.
@@ -143,7 +137,7 @@ impl MassFlux {
             df_i[i] -= n[i];
         }
         c.compact_rows::<S>(df);
-        c.solve::<S, S>(lu, operator, 0.5 * zeta0, &mut self.force_mobility, "mobility (D_ij^F)")?;
+        c.solve::<S, S>(lu, operator, 0.5 * zeta0, &mut self.force_mobility, &mut self.blocks, "mobility (D_ij^F)")?;
 
         // Ordinary diffusion, spec §10.1, with X_lj = m_l D_lj:
         // Σ_l (ν_il − ½ζ⁽⁰⁾δ_il) X_lj = (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j D_i^T − (ρ/(d m_j)) M̃_ij, Σ_l X_lj = 0.
@@ -159,7 +153,7 @@ impl MassFlux {
         );
         c.compact_rows::<S>(self.mutual_diffusion.as_mut_slice());
         let system = "ordinary diffusion (D_ij)";
-        c.solve::<S, S>(lu, operator, -0.5 * zeta0, &mut self.mutual_diffusion, system)?;
+        c.solve::<S, S>(lu, operator, -0.5 * zeta0, &mut self.mutual_diffusion, &mut self.blocks, system)?;
         let x = &mut self.mutual_diffusion.as_mut_slice()[..s * s];
         for (x_l, &ml) in x.chunks_exact_mut(s).zip(m) {
             let inv = 1.0 / ml;
@@ -171,13 +165,8 @@ impl MassFlux {
     }
 }
 
-/// Up to this many species the constrained systems with s right-hand-side columns (D_ij^F, D_ij) are
-/// solved in the reduced form of [`load_reduced_operator`]; beyond it as s × s systems with
-/// equation r replaced by the constraint row (there the reduced systems, s − 1 rows with s
-/// columns, measured slower in the LU kernels, which do not specialise that shape: +0.7k
-/// instructions per state at s = 5). The one-column system (D_i^T) is solved reduced for every
-/// compile-time size (s ≤ 5; −0.13k at s = 5), as s × s for the run-time sizes (+1.2k at s = 10).
-const REDUCED_UP_TO: usize = 3;
+/// The species counts that `with_size!` gives a compile-time size (1…5).
+const COMPILE_TIME_SIZES: usize = 5;
 
 /// The constraint Σ_i X_i = 0 of the mass-flux systems (spec §14.1), imposed in place of equation r
 /// (the species of largest ρ_i, so n_r > 0), and the layout of the right-hand sides it implies.
@@ -185,15 +174,18 @@ const REDUCED_UP_TO: usize = 3;
 struct Constraint {
     r: usize,
     s: usize,
-    /// Whether the systems are solved in the reduced (s−1) × (s−1) form.
+    /// Whether the systems are solved in the reduced (s−1) × (s−1) form of
+    /// [`load_reduced_operator`]: for the compile-time sizes s ≤ 5 (at s = 10 the reduced
+    /// one-column system measured +1.2k instructions per state, in the run-time-size kernels);
+    /// otherwise as s × s systems with equation r replaced by the constraint row.
     reduced: bool,
 }
 
 impl Constraint {
     #[inline(always)]
     fn new<const S: usize>(r: usize, s: usize) -> Self {
-        let s = sized::<S>(s);
-        Self { r, s, reduced: s <= REDUCED_UP_TO }
+        debug_assert_eq!(S > 0, s <= COMPILE_TIME_SIZES);
+        Self { r, s: sized::<S>(s), reduced: S > 0 }
     }
 
     /// The reduced layout of the right-hand sides has s − 1 rows: row i for each i ≠ r, except
@@ -224,6 +216,7 @@ impl Constraint {
         operator: &Mat,
         shift: f64,
         b: &mut Mat,
+        blocks: &mut ColumnBlocks,
         system: &'static str,
     ) -> Result<(), Error> {
         let (r, s, cols) = (self.r, sized::<S>(self.s), sized::<C>(b.cols()));
@@ -258,7 +251,11 @@ impl Constraint {
                     a[i * m + i] += shift;
                 }
                 lu.factor_reduced::<S>(system)?;
-                lu.solve_reduced::<S>(b, system)?;
+                if S >= 4 && cols == s {
+                    solve_in_blocks::<S>(lu, b, blocks, system)?;
+                } else {
+                    lu.solve_reduced::<S>(b, system)?;
+                }
             }
         }
         // Back to the full layout: X_r = −Σ_{i≠r} X_i over the reduced rows, the row of r to row
@@ -271,6 +268,45 @@ impl Constraint {
         }
         Ok(())
     }
+}
+
+/// Scratch of [`solve_in_blocks`].
+#[derive(Debug, Clone)]
+struct ColumnBlocks {
+    /// (s−1) × (s−1): the first s − 1 columns.
+    square: Mat,
+    /// (s−1) × 1: the last column.
+    last: Mat,
+}
+
+/// [`Lu::solve_reduced`] for the s − 1 rows with s columns of a reduced system (s = S ≥ 4), as an
+/// (s−1)-column and a one-column block, the shapes the LU kernels specialise (in one piece the
+/// LU solve runs with a run-time column count; measured at s = 5: the reduced route in one piece
+/// +0.7k instructions per state against the s × s route, in blocks −0.33k).
+#[inline(always)]
+fn solve_in_blocks<const S: usize>(
+    lu: &Lu,
+    b: &mut Mat,
+    blocks: &mut ColumnBlocks,
+    system: &'static str,
+) -> Result<(), Error> {
+    let (s, m) = (sized::<S>(b.cols()), sized::<S>(b.cols()) - 1);
+    let (square, last) = (&mut blocks.square, &mut blocks.last);
+    {
+        let (sq, la, x) = (&mut square.as_mut_slice()[..m * m], &mut last.as_mut_slice()[..m], &b.as_slice()[..m * s]);
+        for (ii, x_i) in x.chunks_exact(s).enumerate() {
+            sq[ii * m..(ii + 1) * m].copy_from_slice(&x_i[..m]);
+            la[ii] = x_i[m];
+        }
+    }
+    lu.solve_reduced::<S>(square, system)?;
+    lu.solve_reduced::<S>(last, system)?;
+    let (sq, la, x) = (&square.as_slice()[..m * m], &last.as_slice()[..m], &mut b.as_mut_slice()[..m * s]);
+    for (ii, x_i) in x.chunks_exact_mut(s).enumerate() {
+        x_i[..m].copy_from_slice(&sq[ii * m..(ii + 1) * m]);
+        x_i[m] = la[ii];
+    }
+    Ok(())
 }
 
 /// The constrained mass-flux operators with the unknown X_r eliminated (spec §14.1): the systems
