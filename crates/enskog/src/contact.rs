@@ -294,7 +294,9 @@ pub(crate) fn pair_polynomial(d: usize, c: &[f64; 3]) -> [[f64; 4]; 4] {
 }
 
 /// [`pairwise`] for three tables at once: `out[·][i·s+j] = f(σ_iσ_j/σ_ij)[·]`. D_ij is symmetric, so
-/// f is evaluated for i ≤ j only and written to both (i, j) and (j, i).
+/// for a compile-time s = S (unrolled) f is evaluated for i ≤ j only and written to both (i, j) and
+/// (j, i); for a run-time s row by row over contiguous slices (every entry independent, so the
+/// rows vectorise: at s = 10 the triangle measured +0.7k instructions per state).
 #[inline(always)]
 fn pairwise_sized<const S: usize>(sigma: &[f64], out: [&mut [f64]; 3], f: impl Fn(f64) -> [f64; 3]) {
     let s = sized::<S>(sigma.len());
@@ -302,10 +304,22 @@ fn pairwise_sized<const S: usize>(sigma: &[f64], out: [&mut [f64]; 3], f: impl F
     let [o0, o1, o2] = out;
     let (o0, o1, o2) = (&mut o0[..s * s], &mut o1[..s * s], &mut o2[..s * s]);
     for (i, &s_i) in sigma.iter().enumerate() {
-        for (j, &s_j) in sigma.iter().enumerate().skip(i) {
-            let [v0, v1, v2] = f(2.0 * s_i * s_j / (s_i + s_j));
-            for ij in [i * s + j, j * s + i] {
-                (o0[ij], o1[ij], o2[ij]) = (v0, v1, v2);
+        if S == 0 {
+            let range = i * s..(i + 1) * s;
+            let (r0, r1, r2) = (&mut o0[range.clone()], &mut o1[range.clone()], &mut o2[range]);
+            for j in 0..s {
+                let s_j = sigma[j];
+                let v = f(2.0 * s_i * s_j / (s_i + s_j));
+                r0[j] = v[0];
+                r1[j] = v[1];
+                r2[j] = v[2];
+            }
+        } else {
+            for (j, &s_j) in sigma.iter().enumerate().skip(i) {
+                let [v0, v1, v2] = f(2.0 * s_i * s_j / (s_i + s_j));
+                for ij in [i * s + j, j * s + i] {
+                    (o0[ij], o1[ij], o2[ij]) = (v0, v1, v2);
+                }
             }
         }
     }
