@@ -473,12 +473,12 @@ fn pair_pass<const S: usize>(
             let es = e_il * sd_i[l];
             let g_li = es * chi_i[l];
             let g_il = e_li * sd_i[l] * chi_i[l];
-            let u = niti * g_li;
-            let v = b2ni * tl * g_il;
+            let (u, bg) = (niti * g_li, b2ni * g_il);
+            let v = bg * tl;
             let a_over_n = b2 * u + v;
             src_i[l] = a_over_n;
             ha_i[l] = 0.5 * a_over_n * nl;
-            c_i[l] = b2ni * nl * g_il;
+            c_i[l] = bg * nl;
             pc += v * nl;
             hi += g_li * nl;
             // Σ_a μ_la g_al n_aT_a (the δ_bj term of ∂p/∂n_j).
