@@ -190,8 +190,8 @@ impl Constraint {
 
     /// The reduced layout of the right-hand sides has s − 1 rows: row i for each i ≠ r, except
     /// that the last species s − 1 takes the row of the eliminated r (so that going between the
-    /// layouts moves one row). This moves right-hand sides written in the full layout (rows i = 0…s−1, `C` columns, 0: any; row r is
-    /// not used) into the reduced layout.
+    /// layouts moves one row). This moves right-hand sides written in the full layout (rows
+    /// i = 0…s−1, `C` columns, 0: any; row r is not used) into the reduced layout.
     #[inline(always)]
     fn compact_rows<const C: usize>(&self, x: &mut [f64]) {
         let (r, s) = (self.r, self.s);
