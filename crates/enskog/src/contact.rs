@@ -410,13 +410,7 @@ impl ContactModel {
         let s = sized::<S>(n.len());
         let (sigma, n, out) = (&sigma[..s], &n[..s], &mut out[..s * s]);
         let powers = |x: f64| [1.0, x, x * x, x * x * x];
-        let mut moments = [0.0; 4];
-        for (&n_l, &s_l) in n.iter().zip(sigma) {
-            for (m, p) in moments.iter_mut().zip(powers(s_l)) {
-                *m += n_l * p;
-            }
-        }
-        let h = self.moment_hessian(moments);
+        let h = self.moment_hessian(moments_sized::<S>(sigma, n));
         for (i, &s_i) in sigma.iter().enumerate() {
             let p_i = powers(s_i);
             let w: [f64; 4] = std::array::from_fn(|b| p_i.iter().zip(&h).map(|(p, h_a)| p * h_a[b]).sum());
