@@ -62,6 +62,7 @@ impl ContactValue for Bmcsl {
     /// Hessian of ψ in ξ_k = (π/6)M_k (spec §10.2 H_ab, regrouped with the series form of G; y = 1 − ξ₃):
     /// H₀₃ = 1/y, H₁₂ = 3/y, H₁₃ = 3ξ₂/y², H₂₂ = 6ξ₂G, H₂₃ = 3ξ₁/y² + 3ξ₂²G′,
     /// H₃₃ = ξ₀/y² + 6ξ₁ξ₂/y³ + ξ₂³G″; in the moments, ∂²(βf^ex)/∂M_a∂M_b = (π/6) H_ab.
+    #[inline]
     fn moment_hessian(&self, moments: [f64; 4]) -> [[f64; 4]; 4] {
         let c = std::f64::consts::PI / 6.0;
         let [x0, x1, x2, x3] = moments.map(|m| m * c);
@@ -99,56 +100,69 @@ fn bmcsl_g<D: DualNum<Primitive = f64> + Copy>(x: D) -> D {
     }
 }
 
-/// Terms of the series of G″ kept at most (48³·0.25⁴⁶ < 1e-22).
-const G_TERMS: usize = 48;
+/// Terms kept at most of the series S(v) = Σ_k v^k/(2k+3) and its derivatives (v ≤ 1/49 where
+/// they are used; see [`s_series`]).
+const S_TERMS: usize = 12;
 
-/// The series coefficients of (G, G′, G″) at x^k: c_k, (k+1)c_{k+1}, (k+2)(k+1)c_{k+2}, with
-/// c_k = k + 2 − 1/(k+2) (see [`bmcsl_g`]).
-static G_SERIES: [[f64; 3]; G_TERMS] = {
-    const fn c(k: usize) -> f64 {
-        let k2 = k as f64 + 2.0;
-        k2 - 1.0 / k2
+/// (S, S′, S″) at v from the first N terms of [`S_SERIES`] (Horner, N fixed so that it unrolls):
+/// N = 6 for v < 2⁻¹⁰ and N = [`S_TERMS`] for v ≤ 1/49, so that the neglected v^N is below 2⁻⁶⁰
+/// (≈ 8.7e-19; 49⁻¹² ≈ 5e-21). Relative to S, S′ and S″ the tails are then below 1e-18, 1e-18
+/// and 2e-17 (S″ enters G″ with the weight 4T³ < 4e-3).
+#[inline(always)]
+fn s_series(v: f64) -> (f64, f64, f64) {
+    #[inline(always)]
+    fn horner<const N: usize>(v: f64) -> (f64, f64, f64) {
+        S_SERIES[..N]
+            .iter()
+            .rev()
+            .fold((0.0, 0.0, 0.0), |(a, b, c), &[k0, k1, k2]| (a * v + k0, b * v + k1, c * v + k2))
     }
-    let mut t = [[0.0; 3]; G_TERMS];
+    if v < 1.0 / 1024.0 { horner::<6>(v) } else { horner::<S_TERMS>(v) }
+}
+
+/// The series coefficients of (S, S′, S″) at v^k: 1/(2k+3), (k+1)/(2k+5), (k+1)(k+2)/(2k+7).
+static S_SERIES: [[f64; 3]; S_TERMS] = {
+    let mut t = [[0.0; 3]; S_TERMS];
     let mut k = 0;
-    while k < G_TERMS {
+    while k < S_TERMS {
         let kf = k as f64;
-        t[k] = [c(k), (kf + 1.0) * c(k + 1), (kf + 2.0) * (kf + 1.0) * c(k + 2)];
+        t[k] = [1.0 / (2.0 * kf + 3.0), (kf + 1.0) / (2.0 * kf + 5.0), (kf + 1.0) * (kf + 2.0) / (2.0 * kf + 7.0)];
         k += 1;
     }
     t
 };
 
-/// (G, G′, G″) of [`bmcsl_g`] in plain f64, for the closed-form Hessian: for x < 1/4 the series
-/// [`G_SERIES`] summed forward until the terms of G″ (the slowest) fall below 1e-17·G″;
-/// otherwise the derivatives of the closed form, with y = 1 − x, L = ln y:
-/// G′ = −1/(yx²) − 2L/x³ + (2x − y)/(x²y³),
-/// G″ = 4/(yx³) − 1/(y²x²) + 6L/x⁴ + 2/(x³y²) − 4/(x²y³) + 6/(xy⁴).
+/// (G, G′, G″) of [`bmcsl_g`] in plain f64, for the closed-form Hessian, from G = C − R with
+/// C(x) = Σ_k (k+2)x^k = 1/y + 1/y² (y = 1 − x; C′ = 1/y² + 2/y³, C″ = 2/y³ + 6/y⁴, exact) and
+/// R(x) = Σ_k x^k/(k+2) = (−ln y − x)/x².
+///
+/// For x ≥ 1/4 R directly: R′ = (1/y − 2R)/x, R″ = (1/y² − 4/y + 6R)/x².
+///
+/// For x < 1/4 (where that form loses ~ε/x³) the series of −ln(1−x) = 2 artanh(u), u = x/(2−x),
+/// whose first term cancels the −x exactly: R = w + T S(v), w = 1/(2−x), T = 2xw³, v = u²,
+/// S(v) = Σ_k v^k/(2k+3); with v′ = 2T, T′ = 2w³(1 + 3xw), T″ = 12w⁴(1 + 2xw):
+/// R′ = w² + T′S + 2T²S′, R″ = 2w³ + T″S + 6TT′S′ + 4T³S″ (every term positive; v ≤ 1/49, the
+/// series by [`s_series`]).
 fn bmcsl_g_derivatives(x: f64) -> (f64, f64, f64) {
-    if x < 0.25 {
-        let (mut g, mut g1, mut g2, mut xk) = (0.0, 0.0, 0.0, 1.0);
-        for &[c0, c1, c2] in &G_SERIES {
-            let t2 = c2 * xk;
-            g += c0 * xk;
-            g1 += c1 * xk;
-            g2 += t2;
-            if t2 < 1e-17 * g2 {
-                break;
-            }
-            xk *= x;
-        }
-        (g, g1, g2)
+    let iy = 1.0 / (1.0 - x);
+    let (iy2, iy3) = (iy * iy, iy * iy * iy);
+    let (c, c1, c2) = (iy + iy2, iy2 + 2.0 * iy3, 2.0 * iy3 + 6.0 * iy2 * iy2);
+    let (r, r1, r2) = if x < 0.25 {
+        let w = 1.0 / (2.0 - x);
+        let (xw, w2) = (x * w, w * w);
+        let (v, w3) = (xw * xw, w2 * w);
+        let (s, s1, s2) = s_series(v);
+        let t = 2.0 * x * w3;
+        let t1 = 2.0 * w3 * (1.0 + 3.0 * xw);
+        let t2 = 12.0 * w2 * w2 * (1.0 + 2.0 * xw);
+        let r = w + t * s;
+        (r, w2 + t1 * s + 2.0 * t * t * s1, 2.0 * w3 + t2 * s + 6.0 * t * t1 * s1 + 4.0 * t * t * t * s2)
     } else {
-        let y = 1.0 - x;
-        let l = y.ln();
-        let (x2, y2) = (x * x, y * y);
-        let (x3, y3) = (x2 * x, y2 * y);
-        let g = l / x2 + 1.0 / (x * y2);
-        let g1 = -1.0 / (y * x2) - 2.0 * l / x3 + (2.0 * x - y) / (x2 * y3);
-        let g2 = 4.0 / (y * x3) - 1.0 / (y2 * x2) + 6.0 * l / (x2 * x2) + 2.0 / (x3 * y2) - 4.0 / (x2 * y3)
-            + 6.0 / (x * y2 * y2);
-        (g, g1, g2)
-    }
+        let ix = 1.0 / x;
+        let r = (-(1.0 - x).ln() - x) * ix * ix;
+        (r, ix * (iy - 2.0 * r), ix * ix * (iy2 - 4.0 * iy + 6.0 * r))
+    };
+    (c - r, c1 - r1, c2 - r2)
 }
 
 /// Contact values for hard disks, spec §2.2 (Jenkins–Mancini form):
@@ -279,8 +293,10 @@ pub(crate) fn pair_polynomial(d: usize, c: &[f64; 3]) -> [[f64; 4]; 4] {
     out
 }
 
-/// [`pairwise`] for three tables at once: `out[·][i·s+j] = f(σ_iσ_j/σ_ij)[·]`, row by row over
-/// contiguous slices (every entry independent, so the rows vectorise).
+/// [`pairwise`] for three tables at once: `out[·][i·s+j] = f(σ_iσ_j/σ_ij)[·]`. D_ij is symmetric, so
+/// for a compile-time s = S (unrolled) f is evaluated for i ≤ j only and written to both (i, j) and
+/// (j, i); for a run-time s row by row over contiguous slices (every entry independent, so the
+/// rows vectorise: at s = 10 the triangle measured +0.7k instructions per state).
 #[inline(always)]
 fn pairwise_sized<const S: usize>(sigma: &[f64], out: [&mut [f64]; 3], f: impl Fn(f64) -> [f64; 3]) {
     let s = sized::<S>(sigma.len());
@@ -288,14 +304,23 @@ fn pairwise_sized<const S: usize>(sigma: &[f64], out: [&mut [f64]; 3], f: impl F
     let [o0, o1, o2] = out;
     let (o0, o1, o2) = (&mut o0[..s * s], &mut o1[..s * s], &mut o2[..s * s]);
     for (i, &s_i) in sigma.iter().enumerate() {
-        let range = i * s..(i + 1) * s;
-        let (r0, r1, r2) = (&mut o0[range.clone()], &mut o1[range.clone()], &mut o2[range]);
-        for j in 0..s {
-            let s_j = sigma[j];
-            let v = f(2.0 * s_i * s_j / (s_i + s_j));
-            r0[j] = v[0];
-            r1[j] = v[1];
-            r2[j] = v[2];
+        if S == 0 {
+            let range = i * s..(i + 1) * s;
+            let (r0, r1, r2) = (&mut o0[range.clone()], &mut o1[range.clone()], &mut o2[range]);
+            for j in 0..s {
+                let s_j = sigma[j];
+                let v = f(2.0 * s_i * s_j / (s_i + s_j));
+                r0[j] = v[0];
+                r1[j] = v[1];
+                r2[j] = v[2];
+            }
+        } else {
+            for (j, &s_j) in sigma.iter().enumerate().skip(i) {
+                let [v0, v1, v2] = f(2.0 * s_i * s_j / (s_i + s_j));
+                for ij in [i * s + j, j * s + i] {
+                    (o0[ij], o1[ij], o2[ij]) = (v0, v1, v2);
+                }
+            }
         }
     }
 }
@@ -385,13 +410,7 @@ impl ContactModel {
         let s = sized::<S>(n.len());
         let (sigma, n, out) = (&sigma[..s], &n[..s], &mut out[..s * s]);
         let powers = |x: f64| [1.0, x, x * x, x * x * x];
-        let mut moments = [0.0; 4];
-        for (&n_l, &s_l) in n.iter().zip(sigma) {
-            for (m, p) in moments.iter_mut().zip(powers(s_l)) {
-                *m += n_l * p;
-            }
-        }
-        let h = self.moment_hessian(moments);
+        let h = self.moment_hessian(moments_sized::<S>(sigma, n));
         for (i, &s_i) in sigma.iter().enumerate() {
             let p_i = powers(s_i);
             let w: [f64; 4] = std::array::from_fn(|b| p_i.iter().zip(&h).map(|(p, h_a)| p * h_a[b]).sum());
