@@ -5,7 +5,9 @@
 use crate::closure::Workspace;
 use crate::error::{Error, InputError};
 use crate::hcs::SolverOptions;
+use crate::linalg::sized;
 use crate::mixture::Mixture;
+use crate::pair::Pairs;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -400,62 +402,201 @@ fn check_record(record: &[f64], s: usize) -> Result<(), Error> {
 
 /// Validates state k and loads its mechanics and densities into the workspace (no allocation unless
 /// the state is invalid). Returns T.
+///
+/// Every input is loaded and the domain conditions are folded into one flag without branching; only
+/// when the flag is false does [`state_error`] go over the loaded values again, in the order of the
+/// single-state checks, to name the first bad field.
 fn load_state(ws: &mut Workspace, mixture: &Mixture, input: &BatchInput<'_>, k: usize) -> Result<f64, Error> {
-    let s = mixture.len();
-    let p = &mut ws.pairs;
-    if input.mass.is_some() || input.diameter.is_some() || input.restitution.is_some() {
+    crate::with_size!(mixture.len(), S => load_state_sized::<S>(ws, mixture, input, k))
+}
+
+/// [`load_state`] for s = S known at compile time (S = 0: any s).
+fn load_state_sized<const S: usize>(
+    ws: &mut Workspace,
+    mixture: &Mixture,
+    input: &BatchInput<'_>,
+    k: usize,
+) -> Result<f64, Error> {
+    let t = input.temperature[k];
+    let mut ok = is_positive(t);
+    if per_state_mechanics(input) {
+        ok &= load_mechanics::<S>(&mut ws.pairs, mixture, input, k);
+    }
+    let phi = load_densities::<S>(ws, mixture, input, k, &mut ok);
+    if ok {
+        return Ok(t);
+    }
+    state_error(ws, input, k, t, phi).map(|()| t)
+}
+
+/// Whether the batch gives masses, diameters or restitution per state.
+fn per_state_mechanics(input: &BatchInput<'_>) -> bool {
+    input.mass.is_some() || input.diameter.is_some() || input.restitution.is_some()
+}
+
+/// x > 0 and finite (NaN fails both comparisons).
+#[inline(always)]
+fn is_positive(x: f64) -> bool {
+    (x > 0.0) & (x < f64::INFINITY)
+}
+
+/// x ≥ 0 and finite.
+#[inline(always)]
+fn is_non_negative(x: f64) -> bool {
+    (0.0..f64::INFINITY).contains(&x)
+}
+
+/// Loads m_i, σ_i (and α_ij) of state k and the pair quantities; returns whether m_i, σ_i > 0 and
+/// α_ij = α_ji ∈ (0, 1].
+fn load_mechanics<const S: usize>(p: &mut Pairs, mixture: &Mixture, input: &BatchInput<'_>, k: usize) -> bool {
+    let s = sized::<S>(mixture.len());
+    let species = &mixture.species()[..s];
+    let mut ok = true;
+    for i in 0..s {
+        let m = input.mass.map_or(species[i].mass, |v| v.get(k, i));
+        let sigma = input.diameter.map_or(species[i].diameter, |v| v.get(k, i));
+        ok &= is_positive(m) & is_positive(sigma);
+        (p.m[i], p.diameter[i]) = (m, sigma);
+    }
+    if let Some(a) = input.restitution {
+        let a = &a[k * s * s..(k + 1) * s * s];
+        let alpha = &mut p.alpha[..s * s];
         for i in 0..s {
-            let m = input.mass.map_or(mixture.species()[i].mass, |v| v.get(k, i));
-            let sigma = input.diameter.map_or(mixture.species()[i].diameter, |v| v.get(k, i));
-            crate::mixture::check_positive(|| format!("state {k}: species[{i}].mass"), m)?;
-            crate::mixture::check_positive(|| format!("state {k}: species[{i}].diameter"), sigma)?;
-            p.m[i] = m;
-            p.diameter[i] = sigma;
+            for j in 0..s {
+                let v = a[i * s + j];
+                ok &= (v > 0.0) & (v <= 1.0) & (v == a[j * s + i]);
+                alpha[i * s + j] = v;
+            }
         }
-        if let Some(a) = input.restitution {
-            let a = &a[k * s * s..(k + 1) * s * s];
+    }
+    p.set_mechanics_sized::<S, true, true>();
+    ok
+}
+
+/// Loads n_i of state k (from φ_i = c_d n_i σ_i^d if given so, spec §1) into `ws.density`; clears
+/// `ok` unless every n_i ≥ 0 is finite, some n_i > 0 and φ = Σ_i c_d n_i σ_i^d < 1. Returns φ.
+fn load_densities<const S: usize>(
+    ws: &mut Workspace,
+    mixture: &Mixture,
+    input: &BatchInput<'_>,
+    k: usize,
+    ok: &mut bool,
+) -> f64 {
+    let s = sized::<S>(mixture.len());
+    let d = mixture.dimension();
+    let c = d.ball_volume_factor();
+    let (v, by_fraction) = match input.densities {
+        Densities::Number(v) => (v, false),
+        Densities::VolumeFraction(v) => (v, true),
+    };
+    let (diameter, density) = (&ws.pairs.diameter[..s], &mut ws.density[..s]);
+    let (mut phi, mut fine, mut any) = (0.0, true, false);
+    for i in 0..s {
+        let sigma_d = crate::mixture::power_d(d, diameter[i]);
+        let x = v.get(k, i);
+        let n_i = if by_fraction { x / (c * sigma_d) } else { x };
+        fine &= is_non_negative(n_i);
+        any |= n_i > 0.0;
+        density[i] = n_i;
+        phi += c * n_i * sigma_d;
+    }
+    *ok &= fine & any & (phi < 1.0);
+    phi
+}
+
+/// The first violated condition of a loaded state k (temperature t, total volume fraction `phi`), in
+/// the order of the single-state checks: masses and diameters, restitution, temperature, densities,
+/// no particles, packing.
+fn state_error(ws: &Workspace, input: &BatchInput<'_>, k: usize, t: f64, phi: f64) -> Result<(), Error> {
+    use crate::mixture::{check_non_negative, check_positive};
+    let p = &ws.pairs;
+    let s = p.s;
+    if per_state_mechanics(input) {
+        for i in 0..s {
+            check_positive(|| format!("state {k}: species[{i}].mass"), p.m[i])?;
+            check_positive(|| format!("state {k}: species[{i}].diameter"), p.diameter[i])?;
+        }
+        if input.restitution.is_some() {
+            let a = &p.alpha;
             for i in 0..s {
                 for j in 0..s {
                     let v = a[i * s + j];
                     if !(v > 0.0 && v <= 1.0) {
-                        return Err(InputError::RestitutionOutOfRange {
-                            field: format!("state {k}: restitution[{i}][{j}]"),
-                            value: v,
-                        }
-                        .into());
+                        let field = format!("state {k}: restitution[{i}][{j}]");
+                        return Err(InputError::RestitutionOutOfRange { field, value: v }.into());
                     }
                     if v != a[j * s + i] {
                         return Err(InputError::RestitutionNotSymmetric { i, j, a_ij: v, a_ji: a[j * s + i] }.into());
                     }
                 }
             }
-            p.set_mechanics(Some(a));
-        } else {
-            p.set_mechanics(None);
         }
     }
-    let t = input.temperature[k];
-    crate::mixture::check_positive(|| format!("state {k}: temperature"), t)?;
-    let d = mixture.dimension();
-    let c = d.ball_volume_factor();
-    let mut phi = 0.0;
-    let mut any = false;
-    for i in 0..s {
-        let sigma_d = crate::mixture::power_d(d, p.diameter[i]);
-        let (n_i, field) = match input.densities {
-            Densities::Number(v) => (v.get(k, i), "number_density"),
-            Densities::VolumeFraction(v) => (v.get(k, i) / (c * sigma_d), "volume_fraction"),
-        };
-        crate::mixture::check_non_negative(|| format!("state {k}: species[{i}].{field}"), n_i)?;
-        ws.density[i] = n_i;
-        phi += c * n_i * sigma_d;
-        any |= n_i > 0.0;
+    check_positive(|| format!("state {k}: temperature"), t)?;
+    let field = match input.densities {
+        Densities::Number(_) => "number_density",
+        Densities::VolumeFraction(_) => "volume_fraction",
+    };
+    for (i, &n_i) in ws.density.iter().enumerate() {
+        check_non_negative(|| format!("state {k}: species[{i}].{field}"), n_i)?;
     }
-    if !any {
+    if !ws.density.iter().any(|&n_i| n_i > 0.0) {
         return Err(InputError::Empty.into());
     }
     if phi >= 1.0 || phi.is_nan() {
         return Err(InputError::Packing { value: phi }.into());
     }
-    Ok(t)
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dimension::Dimension;
+    use crate::mixture::{Restitution, Species};
+
+    /// The branch-free validation flags exactly the bad states, and the second pass names the first
+    /// bad field of each in the order of the single-state checks.
+    #[test]
+    fn bad_per_state_mechanics_are_named() {
+        let species = (0..2).map(|i| Species { name: format!("S{i}"), mass: 1.0, diameter: 1.0 }).collect();
+        let mix = Mixture::new(Dimension::Three, species, &Restitution::Uniform(0.9), None).unwrap();
+        let n = 7;
+        let mut mass = vec![1.0; 2 * n];
+        let mut diameter = vec![1.0; 2 * n];
+        let mut alpha = vec![0.9; 4 * n];
+        let mut phi = vec![0.1; 2 * n];
+        let mut t = vec![1.0; n];
+        (mass[3], diameter[3]) = (f64::INFINITY, -1.0); // state 1: mass first
+        diameter[4] = 0.0; // state 2
+        alpha[4 * 3 + 1] = 0.8; // state 3: α_01 ≠ α_10
+        (alpha[4 * 4 + 3], t[4]) = (1.5, f64::NAN); // state 4: range before temperature
+        (t[5], phi[11]) = (0.0, -0.1); // state 5: temperature before densities
+        phi[12] = 0.95; // state 6: packing
+        let input = BatchInput {
+            densities: Densities::VolumeFraction(Strided::row_major(&phi, n, 2).unwrap()),
+            temperature: &t,
+            mass: Some(Strided::row_major(&mass, n, 2).unwrap()),
+            diameter: Some(Strided::row_major(&diameter, n, 2).unwrap()),
+            restitution: Some(&alpha),
+        };
+        let rec = Layout::new(2).len();
+        let (mut v, mut st) = (vec![0.0; n * rec], vec![Status::Pending; n]);
+        let options = BatchOptions { threads: Some(1), ..Default::default() };
+        let report = evaluate_batch(&mix, &input, &mut v, &mut st, None, &options).unwrap();
+        assert_eq!(st[0], Status::Ok);
+        let messages: Vec<String> = report.failures.iter().map(|(_, e)| e.to_string()).collect();
+        let expected = [
+            "state 1: species[1].mass",
+            "state 2: species[0].diameter",
+            "restitution[0][1] = 0.8 but restitution[1][0] = 0.9",
+            "state 4: restitution[1][1]",
+            "state 5: temperature",
+            "total volume fraction must be < 1",
+        ];
+        assert_eq!(messages.len(), expected.len(), "{messages:?}");
+        for (m, e) in messages.iter().zip(expected) {
+            assert!(m.contains(e), "{m} does not name {e}");
+        }
+    }
 }

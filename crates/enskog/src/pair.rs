@@ -51,29 +51,26 @@ impl Pairs {
     pub fn for_mixture(mixture: &Mixture) -> Self {
         let s = mixture.len();
         let d = mixture.dimension();
-        let m: Vec<f64> = mixture.species().iter().map(|x| x.mass).collect();
-        let diameter: Vec<f64> = mixture.species().iter().map(|x| x.diameter).collect();
-        let pair = |f: &dyn Fn(usize, usize) -> f64| -> Vec<f64> { (0..s * s).map(|ij| f(ij / s, ij % s)).collect() };
-        let sigma = pair(&|i, j| 0.5 * (diameter[i] + diameter[j]));
-        let di = d.get() as i32;
-        Self {
+        let mut p = Self {
             s,
             d,
             c: d.angular(),
             model: mixture.contact_model(),
             temperature: 0.0,
-            sigma_dm1: sigma.iter().map(|x| x.powi(di - 1)).collect(),
-            sigma_d: sigma.iter().map(|x| x.powi(di)).collect(),
-            mu: pair(&|i, j| m[i] / (m[i] + m[j])),
-            alpha: pair(&|i, j| mixture.restitution(i, j)),
-            eps: pair(&|i, j| m[j] / (m[i] + m[j]) * (1.0 + mixture.restitution(i, j))),
+            m: mixture.species().iter().map(|x| x.mass).collect(),
+            diameter: mixture.species().iter().map(|x| x.diameter).collect(),
+            n: vec![0.0; s],
+            sigma: vec![0.0; s * s],
+            sigma_dm1: vec![0.0; s * s],
+            sigma_d: vec![0.0; s * s],
+            mu: vec![0.0; s * s],
+            alpha: (0..s * s).map(|ij| mixture.restitution(ij / s, ij % s)).collect(),
+            eps: vec![0.0; s * s],
             contact: ContactValues::new(s),
             chi: vec![0.0; s * s],
-            n: vec![0.0; s],
-            sigma,
-            m,
-            diameter,
-        }
+        };
+        p.set_mechanics(None);
+        p
     }
 
     /// The pair table of one validated state (allocating convenience).
@@ -97,8 +94,8 @@ impl Pairs {
         self.chi[..s * s].copy_from_slice(&self.contact.chi_values()[..s * s]);
     }
 
-    /// Recomputes the pair quantities from the current m_i and σ_i (and α_ij, if given row-major),
-    /// for batches with per-state species properties ([`Pairs::set_diameters`] and
+    /// Recomputes the pair quantities from the current m_i and σ_i (and α_ij, if given row-major;
+    /// symmetric, as validated), for batches with per-state species properties ([`Pairs::set_diameters`] and
     /// [`Pairs::set_masses`] in one pass).
     pub fn set_mechanics(&mut self, alpha: Option<&[f64]>) {
         if let Some(a) = alpha {
@@ -122,27 +119,33 @@ impl Pairs {
     }
 
     /// From σ_i (if `DIAMETERS`): σ_ij, σ_ij^(d−1), σ_ij^d; from m_i and α_ij (if `MASSES`):
-    /// μ_ij and ε_ij = μ_ji(1 + α_ij); for s = S known at compile time (S = 0: any s), row by row
-    /// over contiguous slices.
-    fn set_mechanics_sized<const S: usize, const DIAMETERS: bool, const MASSES: bool>(&mut self) {
+    /// μ_ij and ε_ij = μ_ji(1 + α_ij); for s = S known at compile time (S = 0: any s).
+    ///
+    /// One pass over the unordered pairs j ≤ i, writing (i, j) and (j, i): σ_ij and its powers are
+    /// symmetric, and with the α_ij = α_ji of a validated state, r = 1/(m_i + m_j) gives
+    /// μ_ij = m_i r, μ_ji = m_j r (each within one rounding of m_i/(m_i + m_j); μ_ii = 1/2 exactly),
+    /// ε_ij = μ_ji(1 + α_ij), ε_ji = μ_ij(1 + α_ij).
+    pub(crate) fn set_mechanics_sized<const S: usize, const DIAMETERS: bool, const MASSES: bool>(&mut self) {
         let s = sized::<S>(self.s);
+        let ss = s * s;
         let (m, diameter) = (&self.m[..s], &self.diameter[..s]);
+        let (sigma, sigma_dm1, sigma_d) = (&mut self.sigma[..ss], &mut self.sigma_dm1[..ss], &mut self.sigma_d[..ss]);
+        let (mu, alpha, eps) = (&mut self.mu[..ss], &self.alpha[..ss], &mut self.eps[..ss]);
         let three = self.d == Dimension::Three;
         for i in 0..s {
-            let range = i * s..(i + 1) * s;
-            let sigma = &mut self.sigma[range.clone()];
-            let (sigma_dm1, sigma_d) = (&mut self.sigma_dm1[range.clone()], &mut self.sigma_d[range.clone()]);
-            let (mu, alpha, eps) = (&mut self.mu[range.clone()], &self.alpha[range.clone()], &mut self.eps[range]);
-            let (m_i, d_i) = (m[i], diameter[i]);
-            for j in 0..s {
+            for j in 0..=i {
+                let (ij, ji) = (i * s + j, j * s + i);
                 if DIAMETERS {
-                    let x = 0.5 * (d_i + diameter[j]);
-                    sigma[j] = x;
-                    (sigma_dm1[j], sigma_d[j]) = if three { (x * x, x * x * x) } else { (x, x * x) };
+                    let x = 0.5 * (diameter[i] + diameter[j]);
+                    let (x_dm1, x_d) = if three { (x * x, x * x * x) } else { (x, x * x) };
+                    (sigma[ij], sigma_dm1[ij], sigma_d[ij]) = (x, x_dm1, x_d);
+                    (sigma[ji], sigma_dm1[ji], sigma_d[ji]) = (x, x_dm1, x_d);
                 }
                 if MASSES {
-                    mu[j] = m_i / (m_i + m[j]);
-                    eps[j] = m[j] / (m[j] + m_i) * (1.0 + alpha[j]);
+                    let r = 1.0 / (m[i] + m[j]);
+                    let (mu_ij, mu_ji, a) = (m[i] * r, m[j] * r, 1.0 + alpha[ij]);
+                    (mu[ij], eps[ij]) = (mu_ij, mu_ji * a);
+                    (mu[ji], eps[ji]) = (mu_ji, mu_ij * a);
                 }
             }
         }
