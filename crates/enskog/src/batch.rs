@@ -434,16 +434,25 @@ fn per_state_mechanics(input: &BatchInput<'_>) -> bool {
     input.mass.is_some() || input.diameter.is_some() || input.restitution.is_some()
 }
 
-/// x > 0 and finite (NaN fails both comparisons).
+/// x > 0 and finite. As unsigned integers, the bits of the positive finite f64 are exactly
+/// 1 ..= `f64::MAX.to_bits()` (sign clear, not ±0, exponent not all ones: no ∞, no NaN), so one
+/// comparison after subtracting 1 (+0 wraps to u64::MAX).
 #[inline(always)]
 fn is_positive(x: f64) -> bool {
-    (x > 0.0) & (x < f64::INFINITY)
+    x.to_bits().wrapping_sub(1) < f64::MAX.to_bits()
 }
 
-/// x ≥ 0 and finite.
+/// x ≥ 0 and finite: x + 0 maps −0 to +0 and leaves every other x as it is, and the bits of the
+/// non-negative finite f64 are 0 ..= `f64::MAX.to_bits()`.
 #[inline(always)]
 fn is_non_negative(x: f64) -> bool {
-    (0.0..f64::INFINITY).contains(&x)
+    (x + 0.0).to_bits() <= f64::MAX.to_bits()
+}
+
+/// α ∈ (0, 1]: its bits in 1 ..= `1.0f64.to_bits()` (as in [`is_positive`]).
+#[inline(always)]
+fn is_restitution(alpha: f64) -> bool {
+    alpha.to_bits().wrapping_sub(1) < 1.0f64.to_bits()
 }
 
 /// Loads m_i, σ_i (and α_ij) of state k and the pair quantities; returns whether m_i, σ_i > 0 and
@@ -464,7 +473,8 @@ fn load_mechanics<const S: usize>(p: &mut Pairs, mixture: &Mixture, input: &Batc
         for i in 0..s {
             for j in 0..s {
                 let v = a[i * s + j];
-                ok &= (v > 0.0) & (v <= 1.0) & (v == a[j * s + i]);
+                // Bit equality is float equality for the α that pass `is_restitution` (no ±0, no NaN).
+                ok &= is_restitution(v) & (v.to_bits() == a[j * s + i].to_bits());
                 alpha[i * s + j] = v;
             }
         }
@@ -554,6 +564,21 @@ mod tests {
     use super::*;
     use crate::dimension::Dimension;
     use crate::mixture::{Restitution, Species};
+
+    /// The integer forms of the domain tests equal their float definitions at every edge.
+    #[test]
+    fn domain_tests_match_float_definitions() {
+        let tiny = f64::from_bits(1);
+        let below_one = f64::from_bits(1.0f64.to_bits() - 1);
+        let above_one = f64::from_bits(1.0f64.to_bits() + 1);
+        let edges = [0.0, -0.0, tiny, -tiny, f64::MIN_POSITIVE, 0.5, below_one, 1.0, above_one, f64::MAX, -f64::MAX];
+        let special = [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN, -1.0];
+        for x in edges.into_iter().chain(special) {
+            assert_eq!(is_positive(x), x.is_finite() && x > 0.0, "{x:e}");
+            assert_eq!(is_non_negative(x), x.is_finite() && x >= 0.0, "{x:e}");
+            assert_eq!(is_restitution(x), x > 0.0 && x <= 1.0, "{x:e}");
+        }
+    }
 
     /// The branch-free validation flags exactly the bad states, and the second pass names the first
     /// bad field of each in the order of the single-state checks.
