@@ -367,8 +367,7 @@ fn one_state(
     let result = load_state(ws, mixture, input, k).and_then(|t| {
         // The HCS solver itself ignores a warm start that is not positive and finite.
         ws.compute_loaded(t, &options.solver, warm.as_deref())?;
-        ws.write_record(record);
-        check_record(record, mixture.len())
+        if ws.write_record_finite(record) { Ok(()) } else { Err(non_finite(record, mixture.len())) }
     });
     match result {
         Ok(()) => {
@@ -386,18 +385,15 @@ fn one_state(
     }
 }
 
-/// The finiteness guard of the batch path, on the written record (one pass over contiguous values);
-/// names the first non-finite quantity.
-fn check_record(record: &[f64], s: usize) -> Result<(), Error> {
-    if crate::linalg::all_finite(record) {
-        return Ok(());
-    }
+/// The error of a record that is not finite everywhere (see [`Workspace::write_record_finite`]): names
+/// the first non-finite quantity.
+fn non_finite(record: &[f64], s: usize) -> Error {
     let layout = Layout::new(s);
     let bad = Quantity::ALL.into_iter().find(|&q| {
         let (o, len) = layout.span(q);
         !crate::linalg::all_finite(&record[o..o + len])
     });
-    Err(Error::NonFinite { quantity: bad.map_or("record", Quantity::key) })
+    Error::NonFinite { quantity: bad.map_or("record", Quantity::key) }
 }
 
 /// Validates state k and loads its mechanics and densities into the workspace (no allocation unless

@@ -163,12 +163,22 @@ impl Workspace {
     /// Writes the last result into a batch record laid out by [`crate::batch::Layout`] (the order of
     /// [`crate::batch::Quantity::ALL`]).
     pub fn write_record(&self, record: &mut [f64]) {
-        crate::with_size!(self.pairs.s, S => self.write_record_sized::<S>(record))
+        crate::with_size!(self.pairs.s, S => self.write_record_sized::<S>(record));
+    }
+
+    /// [`Workspace::write_record`], then whether every value written is finite (the batch path's
+    /// finiteness guard, over the record's compile-time length for s ≤ 5).
+    pub(crate) fn write_record_finite(&self, record: &mut [f64]) -> bool {
+        crate::with_size!(self.pairs.s, S => {
+            let len = self.write_record_sized::<S>(record);
+            crate::linalg::all_finite(&record[..len])
+        })
     }
 
     /// [`Workspace::write_record`] with compile-time lengths for s = S (0: any s), so that the
     /// copies are inline moves rather than `memcpy` calls.
-    fn write_record_sized<const S: usize>(&self, record: &mut [f64]) {
+    /// Returns the record length 6 + 2s + 4s².
+    fn write_record_sized<const S: usize>(&self, record: &mut [f64]) -> usize {
         let s = crate::linalg::sized::<S>(self.pairs.s);
         let (m, h, hcs) = (&self.mass, &self.heat, &self.hcs.hcs);
         let scalars = [hcs.zeta0, self.pressure, self.zeta_u.value, self.shear.total, self.bulk_viscosity];
@@ -181,6 +191,7 @@ impl Workspace {
         out.put(&[h.conductivity()]);
         out.put_sum(&h.dufour_kinetic.as_slice()[..s * s], &h.dufour_collisional.as_slice()[..s * s]);
         out.put_sum(&h.mobility_kinetic.as_slice()[..s * s], &h.mobility_collisional.as_slice()[..s * s]);
+        6 + 2 * s + 4 * s * s
     }
 
     /// The reference scales of the reduced forms (output.rs).
