@@ -13,7 +13,7 @@ use crate::pair::{Pairs, Thermal};
 use crate::transport::cooling::ZetaU;
 use crate::transport::heat::HeatFlux;
 use crate::transport::mass::MassFlux;
-use crate::transport::momentum::{ShearViscosity, bulk_viscosity};
+use crate::transport::momentum::ShearViscosity;
 
 /// Buffers and results of the closure for one mixture.
 #[derive(Debug, Clone)]
@@ -116,8 +116,8 @@ impl Workspace {
         self.hcs.solve(p, th, options, warm_start)?;
         let th = &self.thermal;
         let zeta0 = self.hcs.hcs.zeta0;
-        self.bulk_viscosity = bulk_viscosity(p, th);
-        self.shear.update(p, th, zeta0, self.bulk_viscosity)?;
+        self.shear.update(p, th, zeta0)?;
+        self.bulk_viscosity = self.shear.bulk;
         self.zeta_u.update(p, th, zeta0)?;
         self.derivatives.update(p, th, zeta0)?;
         self.nonuniform.update(p)?;

@@ -68,7 +68,9 @@ pub struct ShearViscosity {
     pub kinetic: f64,
     /// Collisional-transfer part η^c (seed Eq. f.20).
     pub collisional: f64,
-    /// v_j = Σ_i μ_ij(1+α_ij)χ_ij n_i σ_ij^d, the weights of η_j^k in η^c (the first s), then 5s²
+    /// The bulk viscosity κ (spec §5), evaluated in the pair pass of η (see [`shear_system`]).
+    pub bulk: f64,
+    /// v_j = Σ_i μ_ij(1+α_ij)χ_ij n_i σ_ij^d, the weights of η_j^k in η^c (the first s), then 6s²
     /// working entries of [`shear_system`].
     weights: Vec<f64>,
     lu: Lu,
@@ -82,26 +84,30 @@ impl ShearViscosity {
             kinetic_partial: Mat::zeros(s, 1),
             kinetic: 0.0,
             collisional: 0.0,
-            weights: vec![0.0; s + 5 * s * s],
+            bulk: 0.0,
+            weights: vec![0.0; s + 6 * s * s],
             lu: Lu::new(s),
         }
     }
 
     /// Shear viscosity, spec §6: Σ_j (τ_ij − ½ζ⁽⁰⁾δ_ij) η_j^k = r_i^η; then seed Eq. (f.20)
     /// η = η^k + (2𝓑₂/(d+2)) Σ_ij μ_ij(1+α_ij)χ_ij n_i σ_ij^d η_j^k + (d/(d+2)) κ
-    ///   = η^k + (2𝓑₂/(d+2)) Σ_j v_j η_j^k + (d/(d+2)) κ.
-    pub fn update(&mut self, p: &Pairs, th: &Thermal, zeta0: f64, kappa: f64) -> Result<(), Error> {
-        crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0, kappa))
+    ///   = η^k + (2𝓑₂/(d+2)) Σ_j v_j η_j^k + (d/(d+2)) κ,
+    /// with the bulk viscosity κ of [`bulk_viscosity`] taken in the same pass over the pairs.
+    pub fn update(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
+        crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0))
     }
 
     /// [`ShearViscosity::update`] for s = S known at compile time (S = 0: any s).
-    fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64, kappa: f64) -> Result<(), Error> {
+    fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        let (v, rows) = self.weights[..s + 5 * s * s].split_at_mut(s);
-        shear_system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.kinetic_partial, v, rows);
+        let (v, rows) = self.weights[..s + 6 * s * s].split_at_mut(s);
+        let kappa_sum = shear_system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.kinetic_partial, v, rows);
+        let d = p.c.d;
+        let kappa = p.c.b / (d * d) * kappa_sum;
+        self.bulk = kappa;
         self.lu.factor::<S>("shear viscosity (η_i^k)")?;
         self.lu.solve::<S>(&mut self.kinetic_partial, "shear viscosity (η_i^k)")?;
-        let d = p.c.d;
         let eta = &self.kinetic_partial.as_slice()[..s];
         let coll: f64 = v.iter().zip(eta).map(|(v, e)| v * e).sum();
         self.kinetic = eta.iter().sum();
@@ -112,7 +118,9 @@ impl ShearViscosity {
 }
 
 /// The shear-viscosity system of spec §6.1 in one pass over the pairs, with the weights v_j of η^c
-/// (see [`ShearViscosity::update`]).
+/// (see [`ShearViscosity::update`]) and the sum of the bulk viscosity,
+/// Σ_ij m_i n_i n_j (χ_ijσ_ij^d ε_ij) σ_ij w_ij = κ d²/B (spec §5, [`bulk_viscosity`] with
+/// m_ij^red(1+α_ij) = m_i ε_ij), which it returns.
 ///
 /// Operator τ_ij − ½ζ⁽⁰⁾δ_ij:
 /// τ_ij = δ_ij (4B/(d(d+2))) Σ_k n_kχ_ikσ_ik^(d−1) ε_ik (s_i/w_ik)[2(d+2)t_ik + 2d + 6 − 3ε_ik(1+t_ik)]
@@ -124,6 +132,7 @@ impl ShearViscosity {
 /// are taken afterwards: for s = 4, 5 at compile time in one flat pass over the s² pairs (n_j, m_j
 /// from per-pair copies), which LLVM vectorises across rows, then the row factors of τ; otherwise
 /// one row i at a time (see [`crate::transport::cooling`]'s `flat_pass`).
+#[allow(clippy::too_many_arguments)]
 fn shear_system<const S: usize>(
     p: &Pairs,
     th: &Thermal,
@@ -132,7 +141,7 @@ fn shear_system<const S: usize>(
     r: &mut Mat,
     weights: &mut [f64],
     rows: &mut [f64],
-) {
+) -> f64 {
     let s = sized::<S>(p.s);
     let ss = s * s;
     let d = p.c.d;
@@ -143,15 +152,18 @@ fn shear_system<const S: usize>(
     let (m, n, t_i, s_i) = (&p.m[..s], &p.n[..s], &th.t_i[..s], &th.s_i[..s]);
     let (chi, sigma_dm1, sigma_d) = (&p.chi[..ss], &p.sigma_dm1[..ss], &p.sigma_d[..ss]);
     let (eps, mu, alpha, t, w) = (&p.eps[..ss], &p.mu[..ss], &p.alpha[..ss], &th.t[..ss], &th.w[..ss]);
+    let sigma = &p.sigma[..ss];
     let tau = &mut tau.as_mut_slice()[..ss];
     let src = &mut r.as_mut_slice()[..s];
     let weights = &mut weights[..s];
     weights.fill(0.0);
+    let mut kappa = 0.0;
     if super::cooling::flat_pass::<S>() {
-        let (n_col, rest) = rows[..5 * ss].split_at_mut(ss);
+        let (n_col, rest) = rows[..6 * ss].split_at_mut(ss);
         let (m_col, rest) = rest.split_at_mut(ss);
         let (diag, rest) = rest.split_at_mut(ss);
-        let (coll, wt) = rest.split_at_mut(ss);
+        let (coll, rest) = rest.split_at_mut(ss);
+        let (wt, kp) = rest.split_at_mut(ss);
         for (n_row, m_row) in n_col.chunks_exact_mut(s).zip(m_col.chunks_exact_mut(s)) {
             n_row.copy_from_slice(n);
             m_row.copy_from_slice(m);
@@ -159,8 +171,8 @@ fn shear_system<const S: usize>(
         // τ_ij/(−c s_i n_i m_i), then the row factors.
         for k in 0..ss {
             let cs = chi[k] * sigma_d[k];
-            let [dg, tu, cl] = shear_terms(eps[k], t[k], w[k], chi[k] * sigma_dm1[k], cs, k_t, k_diag);
-            (diag[k], tau[k], coll[k]) = (n_col[k] * dg, tu / m_col[k], n_col[k] * cl);
+            let [dg, tu, cl, kb] = shear_terms(eps[k], t[k], w[k], chi[k] * sigma_dm1[k], cs, sigma[k], k_t, k_diag);
+            (diag[k], tau[k], coll[k], kp[k]) = (n_col[k] * dg, tu / m_col[k], n_col[k] * cl, n_col[k] * kb);
             wt[k] = mu[k] * (1.0 + alpha[k]) * cs;
         }
         for i in 0..s {
@@ -173,6 +185,7 @@ fn shear_system<const S: usize>(
             }
             tau_i[i] += ci * diag[r.clone()].iter().sum::<f64>() - 0.5 * zeta0;
             src[i] = ni * t_i[i] * (1.0 - c_r * coll[r.clone()].iter().sum::<f64>());
+            kappa += m[i] * ni * kp[r.clone()].iter().sum::<f64>();
             for (v, &x) in weights.iter_mut().zip(&wt[r]) {
                 *v += ni * x;
             }
@@ -184,28 +197,67 @@ fn shear_system<const S: usize>(
             let (chi_i, sdm1_i, sd_i) = (&chi[r.clone()], &sigma_dm1[r.clone()], &sigma_d[r.clone()]);
             let (eps_i, mu_i, alpha_i, t_row, w_i) =
                 (&eps[r.clone()], &mu[r.clone()], &alpha[r.clone()], &t[r.clone()], &w[r.clone()]);
+            let sigma_i = &sigma[r.clone()];
             let tau_i = &mut tau[r];
             let ni = n[i];
             let ci = c * s_i[i];
             let cm = -ci * ni * m[i];
+            let mut kappa_i = 0.0;
             for j in 0..s {
                 let cs = chi_i[j] * sd_i[j];
-                let [dg, tu, cl] = shear_terms(eps_i[j], t_row[j], w_i[j], chi_i[j] * sdm1_i[j], cs, k_t, k_diag);
+                let [dg, tu, cl, kb] =
+                    shear_terms(eps_i[j], t_row[j], w_i[j], chi_i[j] * sdm1_i[j], cs, sigma_i[j], k_t, k_diag);
                 (diag[j], tau_i[j], coll[j]) = (n[j] * dg, cm * tu / m[j], n[j] * cl);
+                kappa_i += n[j] * kb;
                 weights[j] += mu_i[j] * (1.0 + alpha_i[j]) * cs * ni;
             }
+            kappa += m[i] * ni * kappa_i;
             tau_i[i] += ci * diag.iter().sum::<f64>() - 0.5 * zeta0;
             src[i] = ni * t_i[i] * (1.0 - c_r * coll.iter().sum::<f64>());
         }
     }
+    kappa
 }
 
-/// The pair terms of [`shear_system`] (spec §6.1) for the pair (i, j), without the factors n_j (diagonal sum,
-/// source) and −c s_i n_i m_i/m_j (τ_ij), for cs₁ = χσ^(d−1), cs = χσ^d: with g = cs₁ε/w and
-/// x₃ = 3ε(1+t), [g(2(d+2)t + 2d + 6 − x₃), g(x₃ − 2), cs ε(4 − x₃)].
+/// The pair terms of [`shear_system`] (spec §6.1, §5) for the pair (i, j), without the factors n_j
+/// (diagonal sum, source, κ) and −c s_i n_i m_i/m_j (τ_ij), for cs₁ = χσ^(d−1), cs = χσ^d: with
+/// g = cs₁ε/w and x₃ = 3ε(1+t), [g(2(d+2)t + 2d + 6 − x₃), g(x₃ − 2), cs ε(4 − x₃), cs ε σ w].
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn shear_terms(e: f64, tij: f64, wij: f64, cs1: f64, cs: f64, k_t: f64, k_diag: f64) -> [f64; 3] {
+fn shear_terms(e: f64, tij: f64, wij: f64, cs1: f64, cs: f64, sigma: f64, k_t: f64, k_diag: f64) -> [f64; 4] {
     let x3 = 3.0 * e * (1.0 + tij);
     let g = cs1 * e / wij;
-    [g * (k_t * tij + k_diag - x3), g * (x3 - 2.0), cs * e * (4.0 - x3)]
+    let ce = cs * e;
+    [g * (k_t * tij + k_diag - x3), g * (x3 - 2.0), ce * (4.0 - x3), ce * sigma * wij]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dimension::Dimension;
+    use crate::mixture::{Mixture, Restitution, Species};
+
+    /// κ from the pair pass of η equals [`bulk_viscosity`] to round-off, on both pass shapes (row by
+    /// row for s = 2, 3, 7; flat for s = 5) and in both dimensions.
+    #[test]
+    fn bulk_viscosity_of_the_shear_pass() {
+        for d in [Dimension::Two, Dimension::Three] {
+            for s in [2, 3, 5, 7] {
+                let species = (0..s)
+                    .map(|i| Species {
+                        name: format!("S{i}"),
+                        mass: 1.0 + 0.7 * i as f64,
+                        diameter: 1.0 + 0.1 * i as f64,
+                    })
+                    .collect();
+                let mix = Mixture::new(d, species, &Restitution::Uniform(0.8), None).unwrap();
+                let phi: Vec<f64> = (0..s).map(|i| 0.2 / s as f64 * (1.0 + 0.3 * i as f64)).collect();
+                let state = mix.state_from_volume_fractions(&phi, 1.3).unwrap();
+                let mut ws = crate::Workspace::new(&mix);
+                ws.evaluate(state.number_density(), state.temperature(), &Default::default(), None).unwrap();
+                let reference = bulk_viscosity(&ws.pairs, &ws.thermal);
+                assert!((ws.bulk_viscosity - reference).abs() <= 1e-14 * reference, "d = {d:?}, s = {s}");
+            }
+        }
+    }
 }
