@@ -84,9 +84,8 @@ fn pair_terms(e: f64, tij: f64, wij: f64, cs: f64, csd: f64, k1: &[f64; 3], k0: 
 /// 𝓑₃G_d(d+1) = 2B; m_ij^red = m_i μ_ji).
 ///
 /// The pair terms (see [`pair_terms`]) go elementwise into working tables and the sums are taken
-/// afterwards: for s = 4, 5 at compile time in one flat pass over the s² pairs (n_j from a per-pair
-/// copy), which LLVM vectorises across rows; otherwise one row i at a time (for s ≤ 3 the flat
-/// pass is below the vectoriser's minimum trip count, and for a run-time s it measured slower),
+/// afterwards: for s = 2, 4, 5 at compile time in one flat pass over the s² pairs (n_j from a per-pair
+/// copy), which LLVM vectorises across rows; otherwise one row i at a time (see [`flat_pass`]),
 /// with the species sums of ζ_U0 and of v_j accumulated per column j and weighted by n_j at the
 /// end. (1−α_ij²)μ_ji = (1−α_ij)ε_ij. Returns (ζ_U0, n); `v` receives v_j, `rows` (5s²) is scratch.
 #[allow(clippy::too_many_arguments)]
@@ -180,9 +179,11 @@ fn system<const S: usize>(
     (-(d + 2.0) / (d * n_total * p.temperature) * p.c.b4 * u0_sum, n_total)
 }
 
-/// Whether the pair passes of s = S species run as one flat pass over the s² pairs (s = 4, 5 at
-/// compile time) rather than row by row (see [`system`]).
+/// Whether the pair pass of ζ_U for s = S species runs as one flat pass over the s² pairs (s = 2,
+/// 4, 5 at compile time) rather than row by row (see [`system`]). Measured per s (instructions per
+/// state of the batch closure): flat at s = 2 saves ≈ 23, at s = 3 costs ≈ 20; row by row is
+/// better for a run-time s.
 #[inline(always)]
-pub(crate) const fn flat_pass<const S: usize>() -> bool {
-    S == 4 || S == 5
+const fn flat_pass<const S: usize>() -> bool {
+    S == 2 || S == 4 || S == 5
 }

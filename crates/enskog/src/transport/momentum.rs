@@ -129,9 +129,9 @@ impl ShearViscosity {
 /// Source r_i^η = n_iT_i − (√π B/(d(d+2))) Σ_j n_in_jχ_ijσ_ij^d T_i ε_ij [4 − 3ε_ij(1+t_ij)].
 ///
 /// The pair terms (see [`shear_terms`]) go elementwise into τ and working tables and the row sums
-/// are taken afterwards: for s = 4, 5 at compile time in one flat pass over the s² pairs (n_j, m_j
-/// from per-pair copies), which LLVM vectorises across rows, then the row factors of τ; otherwise
-/// one row i at a time (see [`crate::transport::cooling`]'s `flat_pass`).
+/// are taken afterwards: for s = 3, 4, 5 at compile time in one flat pass over the s² pairs (n_j,
+/// m_j from per-pair copies), which LLVM vectorises across rows, then the row factors of τ;
+/// otherwise one row i at a time (see [`flat_pass`]).
 #[allow(clippy::too_many_arguments)]
 fn shear_system<const S: usize>(
     p: &Pairs,
@@ -158,7 +158,7 @@ fn shear_system<const S: usize>(
     let weights = &mut weights[..s];
     weights.fill(0.0);
     let mut kappa = 0.0;
-    if super::cooling::flat_pass::<S>() {
+    if flat_pass::<S>() {
         let (n_col, rest) = rows[..6 * ss].split_at_mut(ss);
         let (m_col, rest) = rest.split_at_mut(ss);
         let (diag, rest) = rest.split_at_mut(ss);
@@ -229,6 +229,15 @@ fn shear_terms(e: f64, tij: f64, wij: f64, cs1: f64, cs: f64, sigma: f64, k_t: f
     let g = cs1 * e / wij;
     let ce = cs * e;
     [g * (k_t * tij + k_diag - x3), g * (x3 - 2.0), ce * (4.0 - x3), ce * sigma * wij]
+}
+
+/// Whether the pair pass of η for s = S species runs as one flat pass over the s² pairs (s = 3, 4,
+/// 5 at compile time) rather than row by row (see [`shear_system`]). Measured per s (instructions
+/// per state of the batch closure): flat at s = 3 saves ≈ 33, at s = 2 costs ≈ 9; row by row is
+/// better for a run-time s.
+#[inline(always)]
+const fn flat_pass<const S: usize>() -> bool {
+    S == 3 || S == 4 || S == 5
 }
 
 #[cfg(test)]
