@@ -465,13 +465,13 @@ fn load_mechanics<const S: usize>(p: &mut Pairs, mixture: &Mixture, input: &Batc
     }
     if let Some(a) = input.restitution {
         let a = &a[k * s * s..(k + 1) * s * s];
-        let alpha = &mut p.alpha[..s * s];
+        p.alpha[..s * s].copy_from_slice(a);
+        // Over the pairs j ≤ i: α_ij ∈ (0, 1] and α_ji has the same bits (for such α, bit equality
+        // is float equality), which covers every α_ji ∈ (0, 1] as well.
         for i in 0..s {
-            for j in 0..s {
+            for j in 0..=i {
                 let v = a[i * s + j];
-                // Bit equality is float equality for the α that pass `is_restitution` (no ±0, no NaN).
                 ok &= is_restitution(v) & (v.to_bits() == a[j * s + i].to_bits());
-                alpha[i * s + j] = v;
             }
         }
     }

@@ -247,7 +247,7 @@ mod tests {
     use crate::mixture::{Mixture, Restitution, Species};
 
     /// κ from the pair pass of η equals [`bulk_viscosity`] to round-off, on both pass shapes (row by
-    /// row for s = 2, 3, 7; flat for s = 5) and in both dimensions.
+    /// row for s = 2, 7; flat for s = 3, 5) and in both dimensions.
     #[test]
     fn bulk_viscosity_of_the_shear_pass() {
         for d in [Dimension::Two, Dimension::Three] {
