@@ -7,6 +7,7 @@
 //! Like the spec and MFIX, the first-order partial temperatures T_i⁽¹⁾ are neglected.
 
 use crate::Error;
+use crate::dimension::Angular;
 use crate::linalg::{Lu, Mat, sized};
 use crate::pair::{Pairs, Thermal};
 
@@ -21,12 +22,15 @@ pub struct ZetaU {
     /// (the first s), then 5s² working entries of [`system`].
     rows: Vec<f64>,
     lu: Lu,
+    /// The constants of the last dimension d.
+    constants: Constants,
 }
 
 impl ZetaU {
     /// Buffers for s species.
     pub fn new(s: usize) -> Self {
-        Self { value: 0.0, e: Mat::zeros(s, 1), rows: vec![0.0; s + 5 * s * s], lu: Lu::new(s) }
+        let (rows, lu) = (vec![0.0; s + 5 * s * s], Lu::new(s));
+        Self { value: 0.0, e: Mat::zeros(s, 1), rows, lu, constants: Constants::UNSET }
     }
 
     /// ζ_U = ζ_U0 + ζ_U1 (spec §7).
@@ -37,15 +41,57 @@ impl ZetaU {
     /// [`ZetaU::update`] for s = S known at compile time (S = 0: any s).
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
+        if self.constants.d != p.c.d {
+            self.constants = Constants::new(&p.c);
+        }
+        let c = &self.constants;
         let (v, rows) = self.rows[..s + 5 * s * s].split_at_mut(s);
-        let (zeta_u0, n_total) = system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.e, v, rows);
+        let (zeta_u0, n_total) = system::<S>(p, th, zeta0, c, self.lu.matrix(), &mut self.e, v, rows);
         self.lu.factor::<S>("first-order cooling rate (e_i)")?;
         self.lu.solve::<S>(&mut self.e, "first-order cooling rate (e_i)")?;
         let (e, s_i) = (&self.e.as_slice()[..s], &th.s_i[..s]);
         let sum: f64 = v.iter().zip(e).zip(s_i).map(|((v, e), s)| v * e * s * s).sum();
-        let zeta_u1 = 3.0 * p.c.b / (p.c.d * n_total * p.temperature) * sum;
+        let zeta_u1 = c.b3 / (p.c.d * n_total * p.temperature) * sum;
         self.value = zeta_u0 + zeta_u1;
         Ok(())
+    }
+}
+
+/// The constants of [`system`] in dimension d (they depend on d only; a [`ZetaU`] keeps those of
+/// the last d).
+#[derive(Debug, Clone, Copy)]
+struct Constants {
+    /// d (NaN: not set).
+    d: f64,
+    /// −(2/(d(d+2))) B/4, the factor of the Z₁ sums of Ψ; and 3 times it, of the Z₂ terms.
+    c_psi: f64,
+    c_psi3: f64,
+    /// (2/(d²(d+2)))(−3/4)√π B, the factor of b_i^Y.
+    c_b: f64,
+    /// The coefficients of the Z₁ bracket (see [`system`]).
+    k1: [f64; 3],
+    k0: [f64; 4],
+    /// 3B, of ζ_U1.
+    b3: f64,
+}
+
+impl Constants {
+    const UNSET: Self = Self { d: f64::NAN, c_psi: 0.0, c_psi3: 0.0, c_b: 0.0, k1: [0.0; 3], k0: [0.0; 4], b3: 0.0 };
+
+    fn new(c: &Angular) -> Self {
+        let d = c.d;
+        let c_psi = -2.0 / (d * (d + 2.0)) * c.b / 4.0;
+        // The Z₁ bracket as the cubic 30X³ + k₂X² + k₁X + k₀ in X, its coefficients expanded in t:
+        // k₂ = −24(4t+5), k₁ = 3(32t²+88t+53) + 12d(1+t)², k₀ = −8d(1+t)²(2t+3) − 2(16t³+80t²+100t+39).
+        Self {
+            d,
+            c_psi,
+            c_psi3: 3.0 * c_psi,
+            c_b: 2.0 / (d * d * (d + 2.0)) * (-0.75) * c.sqrt_pi * c.b,
+            k1: [159.0 + 12.0 * d, 264.0 + 24.0 * d, 96.0 + 12.0 * d],
+            k0: [-(78.0 + 24.0 * d), -(200.0 + 64.0 * d), -(160.0 + 56.0 * d), -(32.0 + 16.0 * d)],
+            b3: 3.0 * c.b,
+        }
     }
 }
 
@@ -93,6 +139,7 @@ fn system<const S: usize>(
     p: &Pairs,
     th: &Thermal,
     zeta0: f64,
+    c: &Constants,
     psi: &mut Mat,
     b: &mut Mat,
     v: &mut [f64],
@@ -101,13 +148,7 @@ fn system<const S: usize>(
     let s = sized::<S>(p.s);
     let ss = s * s;
     let d = p.c.d;
-    let c_psi = -2.0 / (d * (d + 2.0)) * p.c.b / 4.0;
-    let c_psi3 = 3.0 * c_psi;
-    let c_b = 2.0 / (d * d * (d + 2.0)) * (-0.75) * p.c.sqrt_pi * p.c.b;
-    // The Z₁ bracket as the cubic 30X³ + k₂X² + k₁X + k₀ in X, its coefficients expanded in t:
-    // k₂ = −24(4t+5), k₁ = 3(32t²+88t+53) + 12d(1+t)², k₀ = −8d(1+t)²(2t+3) − 2(16t³+80t²+100t+39).
-    let k1 = [159.0 + 12.0 * d, 264.0 + 24.0 * d, 96.0 + 12.0 * d];
-    let k0 = [-(78.0 + 24.0 * d), -(200.0 + 64.0 * d), -(160.0 + 56.0 * d), -(32.0 + 16.0 * d)];
+    let (c_psi, c_psi3, c_b, k1, k0) = (c.c_psi, c.c_psi3, c.c_b, &c.k1, &c.k0);
     let (m, n, t_i) = (&p.m[..s], &p.n[..s], &th.t_i[..s]);
     let (chi, sigma_dm1, sigma_d) = (&p.chi[..ss], &p.sigma_dm1[..ss], &p.sigma_d[..ss]);
     let (eps, alpha, t, w) = (&p.eps[..ss], &p.alpha[..ss], &th.t[..ss], &th.w[..ss]);
@@ -127,7 +168,7 @@ fn system<const S: usize>(
         }
         for k in 0..ss {
             let (cs, csd, nj) = (chi[k] * sigma_dm1[k], chi[k] * sigma_d[k], n_col[k]);
-            let [z, ps, sr] = pair_terms(eps[k], t[k], w[k], nj * cs, nj * csd, &k1, &k0);
+            let [z, ps, sr] = pair_terms(eps[k], t[k], w[k], nj * cs, nj * csd, k1, k0);
             (z1[k], psi[k], src[k]) = (z, c_psi3 * ps, sr);
             let inel = (1.0 - alpha[k]) * eps[k];
             u0[k] = nj * inel * csd;
@@ -161,7 +202,7 @@ fn system<const S: usize>(
             let (mi, niti) = (m[i] * n[i], n[i] * t_i[i]);
             for j in 0..s {
                 let (cs, csd, nj) = (chi_i[j] * sdm1_i[j], chi_i[j] * sd_i[j], n[j]);
-                let [z, ps, sr] = pair_terms(eps_i[j], t_row[j], w_i[j], nj * cs, nj * csd, &k1, &k0);
+                let [z, ps, sr] = pair_terms(eps_i[j], t_row[j], w_i[j], nj * cs, nj * csd, k1, k0);
                 (z1[j], psi_i[j], src[j]) = (z, c_psi3 * ps, sr);
                 let inel = (1.0 - alpha_i[j]) * eps_i[j];
                 u0[j] += niti * inel * csd;

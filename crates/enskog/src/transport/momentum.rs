@@ -2,6 +2,7 @@
 //! (spec §4–§6; seed Eqs. f.17–f.21).
 
 use crate::Error;
+use crate::dimension::Angular;
 use crate::linalg::{Lu, Mat, sized};
 use crate::pair::{Pairs, Thermal};
 
@@ -74,6 +75,47 @@ pub struct ShearViscosity {
     /// working entries of [`shear_system`].
     weights: Vec<f64>,
     lu: Lu,
+    /// The constants of the last dimension d.
+    constants: Constants,
+}
+
+/// The constants of [`ShearViscosity::update`] and [`shear_system`] in dimension d (they depend on
+/// d only; a [`ShearViscosity`] keeps those of the last d).
+#[derive(Debug, Clone, Copy)]
+struct Constants {
+    /// d (NaN: not set).
+    d: f64,
+    /// 4B/(d(d+2)), of τ.
+    c: f64,
+    /// √π B/(d(d+2)), of r^η.
+    c_r: f64,
+    /// 2d + 6 and 2(d+2), of the diagonal of τ.
+    k_diag: f64,
+    k_t: f64,
+    /// B/d², of κ.
+    c_kappa: f64,
+    /// 2𝓑₂/(d+2) and d/(d+2), of η^c.
+    c_coll: f64,
+    c_bulk: f64,
+}
+
+impl Constants {
+    const UNSET: Self =
+        Self { d: f64::NAN, c: 0.0, c_r: 0.0, k_diag: 0.0, k_t: 0.0, c_kappa: 0.0, c_coll: 0.0, c_bulk: 0.0 };
+
+    fn new(c: &Angular) -> Self {
+        let d = c.d;
+        Self {
+            d,
+            c: 4.0 * c.b / (d * (d + 2.0)),
+            c_r: c.sqrt_pi * c.b / (d * (d + 2.0)),
+            k_diag: 2.0 * d + 6.0,
+            k_t: 2.0 * (d + 2.0),
+            c_kappa: c.b / (d * d),
+            c_coll: 2.0 * c.b2 / (d + 2.0),
+            c_bulk: d / (d + 2.0),
+        }
+    }
 }
 
 impl ShearViscosity {
@@ -87,6 +129,7 @@ impl ShearViscosity {
             bulk: 0.0,
             weights: vec![0.0; s + 6 * s * s],
             lu: Lu::new(s),
+            constants: Constants::UNSET,
         }
     }
 
@@ -101,17 +144,20 @@ impl ShearViscosity {
     /// [`ShearViscosity::update`] for s = S known at compile time (S = 0: any s).
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
+        if self.constants.d != p.c.d {
+            self.constants = Constants::new(&p.c);
+        }
+        let c = &self.constants;
         let (v, rows) = self.weights[..s + 6 * s * s].split_at_mut(s);
-        let kappa_sum = shear_system::<S>(p, th, zeta0, self.lu.matrix(), &mut self.kinetic_partial, v, rows);
-        let d = p.c.d;
-        let kappa = p.c.b / (d * d) * kappa_sum;
+        let kappa_sum = shear_system::<S>(p, th, zeta0, c, self.lu.matrix(), &mut self.kinetic_partial, v, rows);
+        let kappa = c.c_kappa * kappa_sum;
         self.bulk = kappa;
         self.lu.factor::<S>("shear viscosity (η_i^k)")?;
         self.lu.solve::<S>(&mut self.kinetic_partial, "shear viscosity (η_i^k)")?;
         let eta = &self.kinetic_partial.as_slice()[..s];
         let coll: f64 = v.iter().zip(eta).map(|(v, e)| v * e).sum();
         self.kinetic = eta.iter().sum();
-        self.collisional = 2.0 * p.c.b2 / (d + 2.0) * coll + d / (d + 2.0) * kappa;
+        self.collisional = c.c_coll * coll + c.c_bulk * kappa;
         self.total = self.kinetic + self.collisional;
         Ok(())
     }
@@ -137,6 +183,7 @@ fn shear_system<const S: usize>(
     p: &Pairs,
     th: &Thermal,
     zeta0: f64,
+    constants: &Constants,
     tau: &mut Mat,
     r: &mut Mat,
     weights: &mut [f64],
@@ -144,11 +191,7 @@ fn shear_system<const S: usize>(
 ) -> f64 {
     let s = sized::<S>(p.s);
     let ss = s * s;
-    let d = p.c.d;
-    let c = 4.0 * p.c.b / (d * (d + 2.0));
-    let c_r = p.c.sqrt_pi * p.c.b / (d * (d + 2.0));
-    let k_diag = 2.0 * d + 6.0;
-    let k_t = 2.0 * (d + 2.0);
+    let Constants { c, c_r, k_diag, k_t, .. } = *constants;
     let (m, n, t_i, s_i) = (&p.m[..s], &p.n[..s], &th.t_i[..s], &th.s_i[..s]);
     let (chi, sigma_dm1, sigma_d) = (&p.chi[..ss], &p.sigma_dm1[..ss], &p.sigma_d[..ss]);
     let (eps, mu, alpha, t, w) = (&p.eps[..ss], &p.mu[..ss], &p.alpha[..ss], &th.t[..ss], &th.w[..ss]);
