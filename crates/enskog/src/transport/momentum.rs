@@ -234,7 +234,10 @@ fn shear_system<const S: usize>(
             }
         }
     } else {
-        let (diag, coll) = rows[..2 * s].split_at_mut(s);
+        // Row i's terms go into tables of s (a scalar sum inside the loop over j would keep LLVM from
+        // vectorising it for a run-time s: measured +1.4k instructions/state at s = 10).
+        let (diag, rest) = rows[..3 * s].split_at_mut(s);
+        let (coll, kp) = rest.split_at_mut(s);
         for i in 0..s {
             let r = i * s..(i + 1) * s;
             let (chi_i, sdm1_i, sd_i) = (&chi[r.clone()], &sigma_dm1[r.clone()], &sigma_d[r.clone()]);
@@ -245,16 +248,14 @@ fn shear_system<const S: usize>(
             let ni = n[i];
             let ci = c * s_i[i];
             let cm = -ci * ni * m[i];
-            let mut kappa_i = 0.0;
             for j in 0..s {
                 let cs = chi_i[j] * sd_i[j];
                 let [dg, tu, cl, kb] =
                     shear_terms(eps_i[j], t_row[j], w_i[j], chi_i[j] * sdm1_i[j], cs, sigma_i[j], k_t, k_diag);
-                (diag[j], tau_i[j], coll[j]) = (n[j] * dg, cm * tu / m[j], n[j] * cl);
-                kappa_i += n[j] * kb;
+                (diag[j], tau_i[j], coll[j], kp[j]) = (n[j] * dg, cm * tu / m[j], n[j] * cl, n[j] * kb);
                 weights[j] += mu_i[j] * (1.0 + alpha_i[j]) * cs * ni;
             }
-            kappa += m[i] * ni * kappa_i;
+            kappa += m[i] * ni * kp.iter().sum::<f64>();
             tau_i[i] += ci * diag.iter().sum::<f64>() - 0.5 * zeta0;
             src[i] = ni * t_i[i] * (1.0 - c_r * coll.iter().sum::<f64>());
         }
