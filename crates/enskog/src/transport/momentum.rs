@@ -69,7 +69,7 @@ pub struct ShearViscosity {
     pub kinetic: f64,
     /// Collisional-transfer part η^c (seed Eq. f.20).
     pub collisional: f64,
-    /// The bulk viscosity κ (spec §5), evaluated in the pair pass of η (see [`shear_system`]).
+    /// The bulk viscosity κ (spec §5), evaluated in the pair pass of η (see [`ShearViscosity::update`]).
     pub bulk: f64,
     /// v_j = Σ_i μ_ij(1+α_ij)χ_ij n_i σ_ij^d, the weights of η_j^k in η^c (the first s), then 6s²
     /// working entries of [`shear_system`].
