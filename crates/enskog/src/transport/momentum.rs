@@ -253,7 +253,11 @@ fn shear_system<const S: usize>(
                 let [dg, tu, cl, kb] =
                     shear_terms(eps_i[j], t_row[j], w_i[j], chi_i[j] * sdm1_i[j], cs, sigma_i[j], k_t, k_diag);
                 (diag[j], tau_i[j], coll[j], kp[j]) = (n[j] * dg, cm * tu / m[j], n[j] * cl, n[j] * kb);
-                weights[j] += mu_i[j] * (1.0 + alpha_i[j]) * cs * ni;
+                // μ_ij(1+α_ij) = ε_ji, the same bits (see Pairs::set_mechanics_sized); loaded from
+                // the transpose when s is known at compile time (s = 2: −25 instructions/state),
+                // recomputed otherwise (the strided load keeps the loop from vectorising: +2k at s = 10).
+                let mu_alpha = if S > 0 { eps[j * s + i] } else { mu_i[j] * (1.0 + alpha_i[j]) };
+                weights[j] += mu_alpha * cs * ni;
             }
             kappa += m[i] * ni * kp.iter().sum::<f64>();
             tau_i[i] += ci * diag.iter().sum::<f64>() - 0.5 * zeta0;
