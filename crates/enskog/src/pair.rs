@@ -122,8 +122,8 @@ impl Pairs {
     /// μ_ij and ε_ij = μ_ji(1 + α_ij); for s = S known at compile time (S = 0: any s).
     ///
     /// One pass over the unordered pairs j ≤ i, writing (i, j) and (j, i): σ_ij and its powers are
-    /// symmetric, and with the α_ij = α_ji of a validated state, r = 1/(m_i + m_j) gives
-    /// μ_ij = m_i r, μ_ji = m_j r (each within one rounding of m_i/(m_i + m_j); μ_ii = 1/2 exactly),
+    /// symmetric, and with the α_ij = α_ji of a validated state and M = m_i + m_j of the pair,
+    /// μ_ij = m_i/M, μ_ji = m_j/M (each correctly rounded, μ_ii = 1/2 exactly),
     /// ε_ij = μ_ji(1 + α_ij), ε_ji = μ_ij(1 + α_ij).
     pub(crate) fn set_mechanics_sized<const S: usize, const DIAMETERS: bool, const MASSES: bool>(&mut self) {
         let s = sized::<S>(self.s);
@@ -142,8 +142,8 @@ impl Pairs {
                     (sigma[ji], sigma_dm1[ji], sigma_d[ji]) = (x, x_dm1, x_d);
                 }
                 if MASSES {
-                    let r = 1.0 / (m[i] + m[j]);
-                    let (mu_ij, mu_ji, a) = (m[i] * r, m[j] * r, 1.0 + alpha[ij]);
+                    let m_pair = m[i] + m[j];
+                    let (mu_ij, mu_ji, a) = (m[i] / m_pair, m[j] / m_pair, 1.0 + alpha[ij]);
                     (mu[ij], eps[ij]) = (mu_ij, mu_ji * a);
                     (mu[ji], eps[ji]) = (mu_ji, mu_ij * a);
                 }
