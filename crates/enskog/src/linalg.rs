@@ -377,6 +377,7 @@ impl Lu {
             2 => match b.cols {
                 1 => self.solve_2x2::<1>(b, system),
                 2 => self.solve_2x2::<2>(b, system),
+                3 => self.solve_2x2::<3>(b, system),
                 _ => self.solve_2x2::<0>(b, system),
             },
             1..=12 => self.solve_columns::<N>(b, system),
@@ -407,12 +408,20 @@ impl Lu {
         }
     }
 
-    /// [`Lu::solve`] for n = N (0: any) and the common column counts 1 and n at compile time.
+    /// [`Lu::solve`] for n = N (0: any) and the common column counts at compile time: 1, n, and
+    /// n + 1 (the s columns of a reduced (s−1) × (s−1) system of an s-species mixture, s ≤ 5).
     #[inline(always)]
     fn solve_columns<const N: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
         match b.cols {
             1 => self.solve_sized::<N, 1>(b, system),
             m if m == N => self.solve_sized::<N, N>(b, system),
+            m if N > 0 && m == N + 1 => match N {
+                1 => self.solve_sized::<1, 2>(b, system),
+                2 => self.solve_sized::<2, 3>(b, system),
+                3 => self.solve_sized::<3, 4>(b, system),
+                4 => self.solve_sized::<4, 5>(b, system),
+                _ => self.solve_sized::<N, 0>(b, system),
+            },
             _ => self.solve_sized::<N, 0>(b, system),
         }
     }

@@ -31,7 +31,6 @@ pub struct MassFlux {
     /// constrained systems.
     reduced_nu: Mat,
     lu: Lu,
-    blocks: ColumnBlocks,
 }
 
 /// Per-pair factors of one state, filled by [`pair_pass`] and used by [`diffusion_rhs`] (s × s
@@ -66,7 +65,6 @@ impl MassFlux {
             tables: PairTables::new(s),
             reduced_nu: Mat::zeros(m, m),
             lu: Lu::new(if s <= COMPILE_TIME_SIZES { m } else { s }),
-            blocks: ColumnBlocks { square: Mat::zeros(m, m), last: Mat::zeros(m, 1) },
         }
     }
 
@@ -124,7 +122,7 @@ impl MassFlux {
         }
         c.compact_rows::<1>(b_t);
         let system = "thermal diffusion (D_i^T)";
-        c.solve::<S, 1>(lu, operator, -zeta0, &mut self.thermal_diffusion, &mut self.blocks, system)?;
+        c.solve::<S, 1>(lu, operator, -zeta0, &mut self.thermal_diffusion, system)?;
 
         // Mobility, spec §9: Σ_l (ν_il + ½ζ⁽⁰⁾δ_il) D_lj^F = −(ρ_i/m_j)(δ_ij − ρ_j/ρ)
         // = (ρ_i/ρ) n_j − δ_ij n_i.
@@ -137,7 +135,7 @@ impl MassFlux {
             df_i[i] -= n[i];
         }
         c.compact_rows::<S>(df);
-        c.solve::<S, S>(lu, operator, 0.5 * zeta0, &mut self.force_mobility, &mut self.blocks, "mobility (D_ij^F)")?;
+        c.solve::<S, S>(lu, operator, 0.5 * zeta0, &mut self.force_mobility, "mobility (D_ij^F)")?;
 
         // Ordinary diffusion, spec §10.1, with X_lj = m_l D_lj:
         // Σ_l (ν_il − ½ζ⁽⁰⁾δ_il) X_lj = (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j D_i^T − (ρ/(d m_j)) M̃_ij, Σ_l X_lj = 0.
@@ -153,7 +151,7 @@ impl MassFlux {
         );
         c.compact_rows::<S>(self.mutual_diffusion.as_mut_slice());
         let system = "ordinary diffusion (D_ij)";
-        c.solve::<S, S>(lu, operator, -0.5 * zeta0, &mut self.mutual_diffusion, &mut self.blocks, system)?;
+        c.solve::<S, S>(lu, operator, -0.5 * zeta0, &mut self.mutual_diffusion, system)?;
         let x = &mut self.mutual_diffusion.as_mut_slice()[..s * s];
         for (x_l, &ml) in x.chunks_exact_mut(s).zip(m) {
             let inv = 1.0 / ml;
@@ -216,7 +214,6 @@ impl Constraint {
         operator: &Mat,
         shift: f64,
         b: &mut Mat,
-        blocks: &mut ColumnBlocks,
         system: &'static str,
     ) -> Result<(), Error> {
         let (r, s, cols) = (self.r, sized::<S>(self.s), sized::<C>(b.cols()));
@@ -251,11 +248,7 @@ impl Constraint {
                     a[i * m + i] += shift;
                 }
                 lu.factor_reduced::<S>(system)?;
-                if S >= 4 && cols == s {
-                    solve_in_blocks::<S>(lu, b, blocks, system)?;
-                } else {
-                    lu.solve_reduced::<S>(b, system)?;
-                }
+                lu.solve_reduced::<S>(b, system)?;
             }
         }
         // Back to the full layout: X_r = −Σ_{i≠r} X_i over the reduced rows, the row of r to row
@@ -268,45 +261,6 @@ impl Constraint {
         }
         Ok(())
     }
-}
-
-/// Scratch of [`solve_in_blocks`].
-#[derive(Debug, Clone)]
-struct ColumnBlocks {
-    /// (s−1) × (s−1): the first s − 1 columns.
-    square: Mat,
-    /// (s−1) × 1: the last column.
-    last: Mat,
-}
-
-/// [`Lu::solve_reduced`] for the s − 1 rows with s columns of a reduced system (s = S ≥ 4), as an
-/// (s−1)-column and a one-column block, the shapes the LU kernels specialise (in one piece the
-/// LU solve runs with a run-time column count; measured at s = 5: the reduced route in one piece
-/// +0.7k instructions per state against the s × s route, in blocks −0.33k).
-#[inline(always)]
-fn solve_in_blocks<const S: usize>(
-    lu: &Lu,
-    b: &mut Mat,
-    blocks: &mut ColumnBlocks,
-    system: &'static str,
-) -> Result<(), Error> {
-    let (s, m) = (sized::<S>(b.cols()), sized::<S>(b.cols()) - 1);
-    let (square, last) = (&mut blocks.square, &mut blocks.last);
-    {
-        let (sq, la, x) = (&mut square.as_mut_slice()[..m * m], &mut last.as_mut_slice()[..m], &b.as_slice()[..m * s]);
-        for (ii, x_i) in x.chunks_exact(s).enumerate() {
-            sq[ii * m..(ii + 1) * m].copy_from_slice(&x_i[..m]);
-            la[ii] = x_i[m];
-        }
-    }
-    lu.solve_reduced::<S>(square, system)?;
-    lu.solve_reduced::<S>(last, system)?;
-    let (sq, la, x) = (&square.as_slice()[..m * m], &last.as_slice()[..m], &mut b.as_mut_slice()[..m * s]);
-    for (ii, x_i) in x.chunks_exact_mut(s).enumerate() {
-        x_i[..m].copy_from_slice(&sq[ii * m..(ii + 1) * m]);
-        x_i[m] = la[ii];
-    }
-    Ok(())
 }
 
 /// The constrained mass-flux operators with the unknown X_r eliminated (spec §14.1): the systems
