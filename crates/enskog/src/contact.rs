@@ -468,8 +468,11 @@ impl ContactModel {
 /// χ_ij and ∂χ_ij/∂n_k at one state, with the scratch space to recompute them without allocating.
 ///
 /// For the built-in models ([`ContactValues::update`]) χ_ij depends on the densities only through
-/// two moments X_a = Σ_k n_k w_a(σ_k), so ∂χ_ij/∂n_k = Σ_a (∂χ_ij/∂X_a) w_a(σ_k) is a rank-2 form,
-/// kept alongside the full table ([`ContactValues::moment_factors`]).
+/// two moments X_a = Σ_k n_k w_a(σ_k), so ∂χ_ij/∂n_k = Σ_a (∂χ_ij/∂X_a) w_a(σ_k) is a rank-2 form
+/// ([`ContactValues::moment_factors`]). The public [`ContactValues::update`] also expands it into
+/// the full s³ table; the closure's own update ([`crate::pair::Pairs::update`]) keeps the factors
+/// only, and then the table accessors ([`ContactValues::dchi_table`]) return `None`
+/// ([`ContactValues::dchi`] is computed from the factors).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactValues {
     s: usize,
@@ -480,8 +483,10 @@ pub struct ContactValues {
     dchi_dx: [Vec<f64>; 2],
     /// w_a(σ_k) = ∂X_a/∂n_k, `[a]` over k.
     weight: [Vec<f64>; 2],
-    /// Whether `dchi_dx`/`weight` describe the current `dchi` (not after [`ContactValues::update_dual`]).
+    /// Whether `dchi_dx`/`weight` describe the current ∂χ (not after [`ContactValues::update_dual`]).
     factored: bool,
+    /// Whether `dchi` holds the current ∂χ (not after the crate-internal factored-only update).
+    tabulated: bool,
     n_dual: Vec<Dual64>,
     out: Vec<Dual64>,
 }
@@ -507,6 +512,7 @@ impl ContactValues {
             dchi_dx: [vec![0.0; s * s], vec![0.0; s * s]],
             weight: [vec![0.0; s], vec![0.0; s]],
             factored: false,
+            tabulated: false,
             n_dual: vec![zero; s],
             out: vec![zero; s * s],
         }
@@ -515,14 +521,19 @@ impl ContactValues {
     /// Evaluates χ_ij and the exact ∂χ_ij/∂n_k of a built-in model by the closed-form chain rule
     /// through its two moments (formulas at [`ContactModel::polynomials`]).
     pub fn update(&mut self, model: ContactModel, sigma: &[f64], n: &[f64]) {
-        crate::with_size!(self.s, S => self.update_sized::<S>(model, sigma, n))
+        crate::with_size!(self.s, S => {
+            self.update_sized::<S>(model, sigma, n);
+            self.expand_factors::<S>();
+        })
     }
 
-    /// [`ContactValues::update`] for s = S known at compile time (S = 0: any s).
+    /// χ_ij and the rank-2 factors of ∂χ_ij/∂n_k only ([`ContactValues::update`] without the s³
+    /// table: every consumer in the closure sums through [`ContactValues::moment_factors`]), for
+    /// s = S known at compile time (S = 0: any s).
     pub(crate) fn update_sized<const S: usize>(&mut self, model: ContactModel, sigma: &[f64], n: &[f64]) {
         let s = sized::<S>(self.s);
         self.update_moments::<S>(model, &sigma[..s], &n[..s]);
-        self.expand_factors::<S>();
+        self.tabulated = false;
     }
 
     /// χ_ij, ∂χ_ij/∂X_a and w_a(σ_k) of the built-in models from their polynomials in D_ij
@@ -555,6 +566,7 @@ impl ContactValues {
                 *d = x * a + y * b;
             }
         }
+        self.tabulated = true;
     }
 
     /// Evaluates χ_ij and the exact ∂χ_ij/∂n_k of any [`ContactValue`] model by forward-mode dual
@@ -575,6 +587,7 @@ impl ContactValues {
             }
         }
         self.factored = false;
+        self.tabulated = true;
     }
 
     /// χ_ij.
@@ -589,30 +602,53 @@ impl ContactValues {
         &self.chi
     }
 
-    /// ∂χ_ij/∂n_k at constant n_{l≠k}.
+    /// ∂χ_ij/∂n_k at constant n_{l≠k}: from the table, or, when only the factors are held, as
+    /// Σ_a ∂χ_ij/∂X_a · w_a(σ_k) (the expression the table is expanded with, so the same bits).
     #[inline]
     pub fn dchi(&self, i: usize, j: usize, k: usize) -> f64 {
-        self.dchi[(k * self.s + i) * self.s + j]
+        let ij = i * self.s + j;
+        if self.tabulated {
+            self.dchi[k * self.s * self.s + ij]
+        } else {
+            self.dchi_dx[0][ij] * self.weight[0][k] + self.dchi_dx[1][ij] * self.weight[1][k]
+        }
+    }
+
+    /// The whole table ∂χ_ij/∂n_k, at `[(k*s + i)*s + j]`; `None` when only the rank-2 factors are
+    /// held (after the closure's internal update, see [`ContactValues`]).
+    #[inline]
+    pub fn dchi_table(&self) -> Option<&[f64]> {
+        self.tabulated.then_some(&self.dchi[..])
     }
 
     /// ∂χ_ij/∂n_k for fixed k, row i: the s values over j (contiguous).
+    ///
+    /// # Panics
+    /// When only the rank-2 factors are held ([`ContactValues::dchi_table`] is `None`): the table
+    /// routes read it only when [`ContactValues::moment_factors`] is `None`, where it is current.
     #[inline]
     pub fn dchi_row(&self, k: usize, i: usize) -> &[f64] {
         let start = (k * self.s + i) * self.s;
-        &self.dchi[start..start + self.s]
+        &self.dchi_values()[start..start + self.s]
     }
 
     /// ∂χ_ij/∂n_k for fixed k: the s × s block over (i, j), row-major (contiguous).
+    ///
+    /// # Panics
+    /// As [`ContactValues::dchi_row`].
     #[inline]
     pub fn dchi_block(&self, k: usize) -> &[f64] {
         let n = self.s * self.s;
-        &self.dchi[k * n..(k + 1) * n]
+        &self.dchi_values()[k * n..(k + 1) * n]
     }
 
     /// The whole table ∂χ_ij/∂n_k, at `[(k*s + i)*s + j]`.
+    ///
+    /// # Panics
+    /// As [`ContactValues::dchi_row`] (see [`ContactValues::dchi_table`] for the checked form).
     #[inline]
     pub fn dchi_values(&self) -> &[f64] {
-        &self.dchi
+        self.dchi_table().expect("∂χ/∂n held in factored form only: use dchi() or moment_factors()")
     }
 
     /// The rank-2 form of ∂χ_ij/∂n_k after [`ContactValues::update`] (`None` after

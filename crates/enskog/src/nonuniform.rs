@@ -22,19 +22,36 @@ const SYSTEM: &str = "I_ijl Laplacian";
 /// cheaper only for the smallest systems).
 const LOW_RANK_FROM: usize = 4;
 
+/// From this many species on, the built-in contact models hold G_ilj factored (the gradient sums
+/// O(s²) per row, see [`Nonuniform`]); below it the s³ table (built from the factors) is cheaper.
+const FACTORED_FROM: usize = 4;
+
 /// The gradient factors of the non-uniform contact values, with their working arrays:
 /// G_ilj = ∂ln χ_il/∂n_j + Ĩ_ilj, Ĩ_ilj = I_ilj/n_j — the bracket (n_j∂ln χ_il/∂n_j + I_ilj) of seed
 /// Eqs. (c.6)–(c.8) divided by n_j, so that it stays finite for a zero-density species j. This is
-/// the combination every first-order source needs (spec §10.1, §13).
+/// the combination every first-order source needs (spec §10.1, §13), always in sums
+/// Σ_l c_il G_ilj ([`Nonuniform::add_gradient_sums`]).
+///
+/// With Ĩ_ilj = a_i^(j) − a_l^(j) and, for the built-in contact models, the rank-2 form
+/// ∂χ_il/∂n_j = Σ_a F_a,il w_a,j ([`crate::contact::MomentFactors`]), G_ilj is held factored:
+/// G_ilj = Σ_a (F_a,il/χ_il) w_a,j + a_i^(j) − a_l^(j) (O(s²) numbers, no s³ table). Only for a
+/// contact model without that form ([`crate::contact::ContactValues::update_dual`]) is the table
+/// G_ilj itself built.
 #[derive(Debug, Clone)]
 pub struct Nonuniform {
     s: usize,
-    /// G_ilj, stored `[(j*s + i)*s + l]` (contiguous in l).
+    /// G_ilj, stored `[(j*s + i)*s + l]` (contiguous in l): the general route only.
     gradient: Vec<f64>,
+    /// Whether G_ilj is held factored (`dlnchi_dx`, `weight`, `a`) rather than in `gradient`.
+    factored: bool,
+    /// ∂ln χ_il/∂X_a = F_a,il/χ_il, row-major s × s, for the two moments X_a (factored route).
+    dlnchi_dx: [Vec<f64>; 2],
+    /// w_a,j = ∂X_a/∂n_j over j (factored route).
+    weight: [Vec<f64>; 2],
     /// ∂βμ_i^ex/∂n_j, row-major (scratch of the factorised route).
     dmu: Vec<f64>,
-    /// a_i^(j) at `[j*s + i]` (contiguous in i, for the table).
-    a_by_j: Vec<f64>,
+    /// a_i^(j) at `[i*s + j]` (row i: the s values over j).
+    a: Vec<f64>,
     /// The (s−1) × (s−1) Laplacian with the reference species dropped, and its right-hand sides
     /// R̃_ij (rows i ≠ r), overwritten by the solutions a_i^(j).
     lu: Lu,
@@ -54,8 +71,11 @@ impl Nonuniform {
         Self {
             s,
             gradient: vec![0.0; s * s * s],
+            factored: false,
+            dlnchi_dx: [vec![0.0; s * s], vec![0.0; s * s]],
+            weight: [vec![0.0; s], vec![0.0; s]],
             dmu: vec![0.0; s * s],
-            a_by_j: vec![0.0; s * s],
+            a: vec![0.0; s * s],
             lu: Lu::new(m),
             rhs: Mat::zeros(m, s),
             lu4: Lu::new(4),
@@ -65,34 +85,28 @@ impl Nonuniform {
         }
     }
 
-    /// G_ilj for fixed j and i: the s values over l.
+    /// G_ilj for fixed j and i, the s values over l, when the table is held (`None` for the
+    /// built-in contact models, whose G_ilj is held factored: see [`Nonuniform`]).
     #[inline]
-    pub fn gradient_row(&self, j: usize, i: usize) -> &[f64] {
+    pub fn gradient_row(&self, j: usize, i: usize) -> Option<&[f64]> {
         let start = (j * self.s + i) * self.s;
-        &self.gradient[start..start + self.s]
+        (!self.factored).then(|| &self.gradient[start..start + self.s])
     }
 
     /// The gauge potentials a_i^(j) of I_ilj = a_i^(j) − a_l^(j) (see [`Nonuniform::update`]), at
-    /// `[j*s + i]`: with the two-moment form of ∂χ/∂n they give G_ilj without the s³ table.
+    /// `[i*s + j]`.
     #[inline]
     pub fn gauge_potentials(&self) -> &[f64] {
-        &self.a_by_j
+        &self.a
     }
 
-    /// G_ilj for fixed j: the s × s block over (i, l), row-major (contiguous).
-    #[inline]
-    pub fn gradient_block(&self, j: usize) -> &[f64] {
-        let n = self.s * self.s;
-        &self.gradient[j * n..(j + 1) * n]
-    }
-
-    /// Solves the Laplacian system of spec §10.2 for every j at once, then tabulates G_ilj.
+    /// Solves the Laplacian system of spec §10.2 for every j at once, then holds G_ilj: factored
+    /// for the built-in contact models, as a table otherwise (see [`Nonuniform`]).
     pub fn update(&mut self, p: &Pairs) -> Result<(), Error> {
         crate::with_size!(p.s, S => self.update_sized::<S>(p))
     }
 
-    /// [`Nonuniform::update`] for s = S known at compile time (S = 0: any s):
-    /// G_ilj = (∂χ_il/∂n_j)/χ_il + a_i^(j) − a_l^(j).
+    /// [`Nonuniform::update`] for s = S known at compile time (S = 0: any s).
     fn update_sized<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         if s >= LOW_RANK_FROM {
@@ -100,26 +114,95 @@ impl Nonuniform {
         } else if s > 1 {
             self.solve_laplacian::<S>(p)?;
         } else {
-            self.a_by_j.fill(0.0);
+            self.a.fill(0.0);
         }
         let chi = &p.chi[..s * s];
-        let a_by_j = &self.a_by_j[..s * s];
-        let dchi = &p.contact.dchi_values()[..s * s * s];
-        let gradient = &mut self.gradient[..s * s * s];
-        for ((g_j, d_j), a_j) in
-            gradient.chunks_exact_mut(s * s).zip(dchi.chunks_exact(s * s)).zip(a_by_j.chunks_exact(s))
-        {
-            let rows = g_j.chunks_exact_mut(s).zip(d_j.chunks_exact(s)).zip(chi.chunks_exact(s));
-            for (((g, d), c), &a_ij) in rows.zip(a_j) {
-                for (((g, &d), &c), &a_lj) in g.iter_mut().zip(d).zip(c).zip(a_j) {
-                    *g = d / c + (a_ij - a_lj);
+        match p.contact.moment_factors() {
+            Some(f) if s < FACTORED_FROM => {
+                let (f0, f1) = (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]);
+                let (w0, w1) = (&f.weight[0][..s], &f.weight[1][..s]);
+                self.tabulate::<S>(p, |j, ij| f0[ij] * w0[j] + f1[ij] * w1[j]);
+                self.factored = false;
+            }
+            Some(f) => {
+                // ∂ln χ_il/∂X_a = F_a,il/χ_il.
+                for (out, f) in self.dlnchi_dx.iter_mut().zip(f.dchi_dx) {
+                    for ((o, &f), &c) in out[..s * s].iter_mut().zip(&f[..s * s]).zip(chi) {
+                        *o = f / c;
+                    }
                 }
+                for (w, f) in self.weight.iter_mut().zip(f.weight) {
+                    w[..s].copy_from_slice(&f[..s]);
+                }
+                self.factored = true;
+            }
+            None => {
+                let dchi = &p.contact.dchi_values()[..s * s * s];
+                self.tabulate::<S>(p, |j, ij| dchi[j * s * s + ij]);
+                self.factored = false;
             }
         }
         Ok(())
     }
 
-    /// a_i^(j) of Σ_l W_il (a_i − a_l) = R̃_ij, W_il = n_l σ_il^d χ_il, into `self.a_by_j`. The free
+    /// The table G_ilj = (∂χ_il/∂n_j)/χ_il + a_i^(j) − a_l^(j) (spec §10.2), with
+    /// `dchi(j, i*s + l)` = ∂χ_il/∂n_j (from the ∂χ table of a general contact model, or
+    /// Σ_a F_a,il w_a,j for the built-in ones).
+    #[inline(always)]
+    fn tabulate<const S: usize>(&mut self, p: &Pairs, dchi: impl Fn(usize, usize) -> f64) {
+        let s = sized::<S>(p.s);
+        let chi = &p.chi[..s * s];
+        let a = &self.a[..s * s];
+        for (j, g_j) in self.gradient[..s * s * s].chunks_exact_mut(s * s).enumerate() {
+            for (i, g) in g_j.chunks_exact_mut(s).enumerate() {
+                let a_ij = a[i * s + j];
+                for (l, g) in g.iter_mut().enumerate() {
+                    *g = dchi(j, i * s + l) / chi[i * s + l] + (a_ij - a[l * s + j]);
+                }
+            }
+        }
+    }
+
+    /// out_j += Σ_l c_il G_ilj for every j (the gradient sums of spec §10.1 and §13), for s = S known
+    /// at compile time (S = 0: any s). In the factored form (see [`Nonuniform`])
+    ///
+    /// Σ_l c_il G_ilj = Σ_a (Σ_l c_il ∂ln χ_il/∂X_a) w_a,j + (Σ_l c_il) a_i^(j) − Σ_l c_il a_l^(j),
+    ///
+    /// three dot products over l and then axpys over j with the rows a_i, a_l (contiguous in j):
+    /// no s³ table is read; otherwise dot products with the rows of the table.
+    #[inline(always)]
+    pub fn add_gradient_sums<const S: usize>(&self, i: usize, c_i: &[f64], out: &mut [f64]) {
+        let s = sized::<S>(self.s);
+        let (c_i, out) = (&c_i[..s], &mut out[..s]);
+        if !self.factored {
+            let table = &self.gradient[..s * s * s];
+            for (j, o) in out.iter_mut().enumerate() {
+                let g = &table[(j * s + i) * s..][..s];
+                *o += c_i.iter().zip(g).map(|(c, g)| c * g).sum::<f64>();
+            }
+            return;
+        }
+        let (h0, h1) = (&self.dlnchi_dx[0][..s * s], &self.dlnchi_dx[1][..s * s]);
+        let (h0, h1) = (&h0[i * s..][..s], &h1[i * s..][..s]);
+        let (mut b0, mut b1, mut total) = (0.0, 0.0, 0.0);
+        for l in 0..s {
+            b0 += c_i[l] * h0[l];
+            b1 += c_i[l] * h1[l];
+            total += c_i[l];
+        }
+        let a = &self.a[..s * s];
+        let (w0, w1, a_i) = (&self.weight[0][..s], &self.weight[1][..s], &a[i * s..(i + 1) * s]);
+        for j in 0..s {
+            out[j] += (b0 * w0[j] + b1 * w1[j]) + total * a_i[j];
+        }
+        for (&c, a_l) in c_i.iter().zip(a.chunks_exact(s)) {
+            for (o, &x) in out.iter_mut().zip(a_l) {
+                *o -= c * x;
+            }
+        }
+    }
+
+    /// a_i^(j) of Σ_l W_il (a_i − a_l) = R̃_ij, W_il = n_l σ_il^d χ_il, into `self.a`. The free
     /// constant is fixed by a_r = 0 for the most abundant species r, whose (dependent) equation is
     /// dropped: the remaining (s−1) × (s−1) system in a_{i≠r} is solved for all j with one
     /// factorisation (for s = 2 a division: the MFIX binary formula).
@@ -168,15 +251,11 @@ impl Nonuniform {
             self.lu.solve_reduced::<S>(&mut self.rhs, SYSTEM)?;
         }
         let rhs = &self.rhs.as_slice()[..m * s];
-        let a_by_j = &mut self.a_by_j[..s * s];
-        for j in 0..s {
-            a_by_j[j * s + r] = 0.0;
-        }
+        let a = &mut self.a[..s * s];
+        a[r * s..(r + 1) * s].fill(0.0);
         for (ii, row) in rhs.chunks_exact(s).enumerate() {
             let i = species(ii);
-            for j in 0..s {
-                a_by_j[j * s + i] = row[j];
-            }
+            a[i * s..(i + 1) * s].copy_from_slice(row);
         }
         Ok(())
     }
@@ -244,8 +323,9 @@ impl Nonuniform {
         let (u0, rest) = u.split_at(s);
         let (u1, rest) = rest.split_at(s);
         let (u2, u3) = rest.split_at(s);
-        for (a_j, &x) in self.a_by_j[..s * s].chunks_exact_mut(s).zip(sigma) {
-            for ((((a, &u0), &u1), &u2), &u3) in a_j.iter_mut().zip(u0).zip(u1).zip(u2).zip(u3) {
+        for (i, a_i) in self.a[..s * s].chunks_exact_mut(s).enumerate() {
+            let (u0, u1, u2, u3) = (u0[i], u1[i], u2[i], u3[i]);
+            for (a, &x) in a_i.iter_mut().zip(sigma) {
                 *a = ((u3 * x + u2) * x + u1) * x + u0;
             }
         }
@@ -341,7 +421,7 @@ mod tests {
         for j in 0..s {
             for i in 0..s {
                 for l in 0..s {
-                    out[(j * s + i) * s + l] = nu.a_by_j[j * s + i] - nu.a_by_j[j * s + l];
+                    out[(j * s + i) * s + l] = nu.a[i * s + j] - nu.a[l * s + j];
                 }
             }
         }
@@ -402,7 +482,8 @@ mod tests {
                         nu.solve_low_rank::<0>(&p).unwrap();
                         let fast = differences(&nu);
                         // The scale of G_ilj: its ∂ln χ part, or the differences themselves.
-                        let dlnchi = p.contact.dchi_values().iter().enumerate().map(|(k, x)| x / p.chi[k % (s * s)]);
+                        let dchi = |k: usize| p.contact.dchi((k / s) % s, k % s, k / (s * s));
+                        let dlnchi = (0..s * s * s).map(|k| dchi(k) / p.chi[k % (s * s)]);
                         let big = reference.iter().copied().chain(dlnchi).fold(0.0f64, |m, x| m.max(x.abs()));
                         for (a, b) in fast.iter().zip(&reference) {
                             assert!(

@@ -328,21 +328,21 @@ impl HeatFlux {
         let rl = &mut self.mobility_kinetic.as_mut_slice()[..s * s];
         rl.fill(0.0);
         add_products::<S, 1>(s, [(omega, df)], rl);
-        // r^q: entry by entry (the gradient term runs over contiguous rows of G), then the ∂T and ω sums.
+        // r^q: row by row (the gradient sums of G through `Nonuniform`), then the ∂T and ω sums.
         let rq = &mut self.dufour_kinetic.as_mut_slice()[..s * s];
         let (dzeta0, lb) = (&der.dzeta0[..s], &self.lambda_bar.as_slice()[..s]);
         let source = DufourSource { ks1, n, dzeta0, lb, inv_t: 1.0 / t, nonuniform };
         if S > 0 {
-            source.write::<S>(rq);
+            source.write::<S>(s, rq);
         } else {
             match s {
-                6 => source.write::<6>(rq),
-                7 => source.write::<7>(rq),
-                8 => source.write::<8>(rq),
-                9 => source.write::<9>(rq),
-                10 => source.write::<10>(rq),
-                11 => source.write::<11>(rq),
-                12 => source.write::<12>(rq),
+                6 => source.write::<6>(s, rq),
+                7 => source.write::<7>(s, rq),
+                8 => source.write::<8>(s, rq),
+                9 => source.write::<9>(s, rq),
+                10 => source.write::<10>(s, rq),
+                11 => source.write::<11>(s, rq),
+                12 => source.write::<12>(s, rq),
                 _ => source.write_any(s, rq),
             }
         }
@@ -368,7 +368,9 @@ impl HeatFlux {
 }
 
 /// The entry-by-entry part of r^q (see [`HeatFlux::mobility_and_dufour`]), with `ks1` = K[KS1]/(dT²):
-/// r_ij = ks1_ij + n_j (½ Σ_l ks1_il G_ilj + ∂ζ⁽⁰⁾/∂n_j λ̄_i/T), the gradient sum over contiguous rows of G.
+/// r_ij = ks1_ij + n_j (½ Σ_l ks1_il G_ilj + ∂ζ⁽⁰⁾/∂n_j λ̄_i/T), the gradient sums
+/// Σ_l ks1_il G_ilj of row i by [`Nonuniform::add_gradient_sums`] (O(s²) per row for the built-in
+/// contact models).
 struct DufourSource<'a> {
     ks1: &'a [f64],
     n: &'a [f64],
@@ -379,20 +381,18 @@ struct DufourSource<'a> {
 }
 
 impl DufourSource<'_> {
-    /// For s = N (N > 0), with the gradient sums unrolled.
+    /// For s = N known at compile time (N = 0: any s), with the loops unrolled for N > 0.
     #[inline(always)]
-    fn write<const N: usize>(&self, rq: &mut [f64]) {
-        let (ks1, n, dzeta0, lb) = (&self.ks1[..N * N], &self.n[..N], &self.dzeta0[..N], &self.lb[..N]);
-        for (i, row) in rq[..N * N].chunks_exact_mut(N).enumerate() {
-            let ks1_i: &[f64; N] = ks1[i * N..][..N].try_into().unwrap();
+    fn write<const N: usize>(&self, s: usize, rq: &mut [f64]) {
+        let s = sized::<N>(s);
+        let (ks1, n, dzeta0, lb) = (&self.ks1[..s * s], &self.n[..s], &self.dzeta0[..s], &self.lb[..s]);
+        for (i, row) in rq[..s * s].chunks_exact_mut(s).enumerate() {
+            let ks1_i = &ks1[i * s..][..s];
             let lb_i = lb[i] * self.inv_t;
-            for j in 0..N {
-                let g: &[f64; N] = self.nonuniform.gradient_row(j, i).try_into().unwrap();
-                let mut gradient = 0.0;
-                for l in 0..N {
-                    gradient += ks1_i[l] * g[l];
-                }
-                row[j] = ks1_i[j] + n[j] * (0.5 * gradient + dzeta0[j] * lb_i);
+            row.fill(0.0);
+            self.nonuniform.add_gradient_sums::<N>(i, ks1_i, row);
+            for j in 0..s {
+                row[j] = ks1_i[j] + n[j] * (0.5 * row[j] + dzeta0[j] * lb_i);
             }
         }
     }
@@ -400,29 +400,8 @@ impl DufourSource<'_> {
     /// For any s.
     #[inline(never)]
     fn write_any(&self, s: usize, rq: &mut [f64]) {
-        let (ks1, n, dzeta0, lb) = (&self.ks1[..s * s], &self.n[..s], &self.dzeta0[..s], &self.lb[..s]);
-        for (i, row) in rq[..s * s].chunks_exact_mut(s).enumerate() {
-            let ks1_i = &ks1[i * s..][..s];
-            let lb_i = lb[i] * self.inv_t;
-            for j in 0..s {
-                let gradient = dot(ks1_i, &self.nonuniform.gradient_row(j, i)[..s]);
-                row[j] = ks1_i[j] + n[j] * (0.5 * gradient + dzeta0[j] * lb_i);
-            }
-        }
+        self.write::<0>(s, rq);
     }
-}
-
-/// Σ_k a_k b_k with two partial sums (the short dot products of this module).
-#[inline(always)]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 2];
-    let (ac, bc) = (a.chunks_exact(2), b.chunks_exact(2));
-    let tail: f64 = ac.remainder().iter().zip(bc.remainder()).map(|(x, y)| x * y).sum();
-    for (x, y) in ac.zip(bc) {
-        acc[0] += x[0] * y[0];
-        acc[1] += x[1] * y[1];
-    }
-    acc[0] + acc[1] + tail
 }
 
 /// out_ij += Σ_k Σ_l A_k,il B_k,lj for the terms (A_k, B_k), all s × s row-major: the matrix

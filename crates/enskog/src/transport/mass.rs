@@ -376,43 +376,6 @@ fn add_combination<const S: usize>(out: &mut [f64], c: &[f64], x: &[f64]) {
     }
 }
 
-/// Σ_k a_k b_k for rows of equal length s: in order over s = S for a compile-time S (unrolled), in
-/// two interleaved partial sums for S = 0 (one vector register).
-#[inline(always)]
-fn dot<const S: usize>(a: &[f64], b: &[f64]) -> f64 {
-    if S > 0 {
-        return a[..S].iter().zip(&b[..S]).map(|(x, y)| x * y).sum();
-    }
-    let (a2, b2) = (a.chunks_exact(2), b[..a.len()].chunks_exact(2));
-    let tail: f64 = a2.remainder().iter().zip(b2.remainder()).map(|(x, y)| x * y).sum();
-    let mut acc = [0.0; 2];
-    for (x, y) in a2.zip(b2) {
-        acc[0] += x[0] * y[0];
-        acc[1] += x[1] * y[1];
-    }
-    acc[0] + acc[1] + tail
-}
-
-/// (Σ_k a_k b_k, Σ_k a_k c_k) for rows of equal length s, as [`dot`] (sharing the loads of a).
-#[inline(always)]
-fn dot2<const S: usize>(a: &[f64], b: &[f64], c: &[f64]) -> [f64; 2] {
-    if S > 0 {
-        return [dot::<S>(a, b), dot::<S>(a, c)];
-    }
-    let n = a.len();
-    let (a2, b2, c2) = (a.chunks_exact(2), b[..n].chunks_exact(2), c[..n].chunks_exact(2));
-    let tail = |x: &[f64]| -> f64 { a2.remainder().iter().zip(x).map(|(x, y)| x * y).sum() };
-    let tails = [tail(b2.remainder()), tail(c2.remainder())];
-    let (mut acc_b, mut acc_c) = ([0.0; 2], [0.0; 2]);
-    for ((x, y), z) in a2.zip(b2).zip(c2) {
-        acc_b[0] += x[0] * y[0];
-        acc_b[1] += x[1] * y[1];
-        acc_c[0] += x[0] * z[0];
-        acc_c[1] += x[1] * z[1];
-    }
-    [acc_b[0] + acc_b[1] + tails[0], acc_c[0] + acc_c[1] + tails[1]]
-}
-
 /// One pass over the ordered pairs (i, l): the collision matrix, the partial pressures, the tables
 /// of [`PairTables`], the local part of the diffusion source (into `source`, see [`diffusion_rhs`]),
 /// the T-derivative part of ∂p/∂n_j (into `dp`, see [`pressure_derivatives`]) and, given the rank-2
@@ -550,7 +513,7 @@ fn pressure_derivatives<const S: usize>(
 /// n_j so that it is finite for a zero-density species j):
 /// M̃_ij = −d ∂(n_iT_i)/∂n_j + d (ρ_i/ρ) ∂p/∂n_j
 ///        − Σ_l { A_il [δ_jl/n_j + ½(∂ln χ_il/∂n_j + Ĩ_ilj)] + ∂T_l/∂n_j C_il }
-/// (the bracket ∂ln χ_il/∂n_j + Ĩ_ilj is the tabulated G_ilj of [`Nonuniform`]),
+/// (the bracket ∂ln χ_il/∂n_j + Ĩ_ilj is G_ilj of [`Nonuniform`]),
 /// A_il = d𝓑₂ n_in_l(1+α_il)σ_il^dχ_il(μ_li T_i + μ_il T_l), C_il = d𝓑₂ n_in_l μ_il(1+α_il)σ_il^dχ_il,
 /// so that −M̃_ij/d = δ_ijT_i + n_i ∂T_i/∂n_j − (ρ_i/ρ)∂p/∂n_j + A_ij/(d n_j) + Σ_l (½A_il G_ilj
 /// + C_il ∂T_l/∂n_j)/d.
@@ -586,20 +549,12 @@ fn diffusion_rhs<const S: usize>(
         let out_i = row_mut(out, i, s);
         // Σ_l (C_il/d + δ_il n_i) ∂T_l/∂n_j over contiguous rows of ∂T/∂n.
         add_combination::<S>(out_i, row(c_il, i, s), dt);
-        let (x_i, d_ti, half_a_i) = (m[i] * n[i] / rho, d_t[i], row(half_a, i, s));
-        // B_ij from −M̃_ij/d with Σ_l ½A_il G_ilj/d = `g`, two j per pass over the row of A (an
-        // odd s ends with one).
-        let finish = |o: &mut f64, j: usize, g: f64| *o = z[j] * d_ti + w[j] * (*o - x_i * dp[j] + g);
-        let g_row = |j: usize| nonuniform.gradient_row(j, i);
-        let mut j = 0;
-        while j + 1 < s {
-            let [g0, g1] = dot2::<S>(half_a_i, g_row(j), g_row(j + 1));
-            finish(&mut out_i[j], j, g0);
-            finish(&mut out_i[j + 1], j + 1, g1);
-            j += 2;
-        }
-        if j < s {
-            finish(&mut out_i[j], j, dot::<S>(half_a_i, g_row(j)));
+        // + Σ_l ½A_il G_ilj/d (O(s²) per row for the built-in contact models, see [`Nonuniform`]).
+        nonuniform.add_gradient_sums::<S>(i, row(half_a, i, s), out_i);
+        // B_ij from −M̃_ij/d.
+        let (x_i, d_ti) = (m[i] * n[i] / rho, d_t[i]);
+        for j in 0..s {
+            out_i[j] = z[j] * d_ti + w[j] * (out_i[j] - x_i * dp[j]);
         }
     }
 }
