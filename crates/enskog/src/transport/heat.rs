@@ -388,11 +388,15 @@ impl DufourSource<'_> {
         let (ks1, n, dzeta0, lb) = (&self.ks1[..s * s], &self.n[..s], &self.dzeta0[..s], &self.lb[..s]);
         for (i, row) in rq[..s * s].chunks_exact_mut(s).enumerate() {
             let ks1_i = &ks1[i * s..][..s];
-            let lb_i = lb[i] * self.inv_t;
-            row.fill(0.0);
+            // ½g + y = ½(g + 2y) exactly (scaling by 2 is exact): row_j = 2 ∂ζ⁽⁰⁾/∂n_j λ̄_i/T, then
+            // the gradient sums g are added in place.
+            let lb_i = 2.0 * lb[i] * self.inv_t;
+            for j in 0..s {
+                row[j] = dzeta0[j] * lb_i;
+            }
             self.nonuniform.add_gradient_sums::<N>(i, ks1_i, row);
             for j in 0..s {
-                row[j] = ks1_i[j] + n[j] * (0.5 * row[j] + dzeta0[j] * lb_i);
+                row[j] = ks1_i[j] + n[j] * (0.5 * row[j]);
             }
         }
     }
