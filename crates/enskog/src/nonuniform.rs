@@ -195,9 +195,26 @@ impl Nonuniform {
         for j in 0..s {
             out[j] += (b0 * w0[j] + b1 * w1[j]) + total * a_i[j];
         }
-        for (&c, a_l) in c_i.iter().zip(a.chunks_exact(s)) {
+        // − Σ_l c_il a_l^(j): row by row for a compile-time s (unrolled), else two rows a_l per
+        // pass over `out` (an odd s ends with one; s = 10: −1.5k instructions, s = 5: +0.1k).
+        if S > 0 {
+            for (&c, a_l) in c_i.iter().zip(a.chunks_exact(s)) {
+                for (o, &x) in out.iter_mut().zip(a_l) {
+                    *o -= c * x;
+                }
+            }
+            return;
+        }
+        let (c2, a2) = (c_i.chunks_exact(2), a.chunks_exact(2 * s));
+        if let (&[c], Some(a_l)) = (c2.remainder(), a2.remainder().get(..s)) {
             for (o, &x) in out.iter_mut().zip(a_l) {
                 *o -= c * x;
+            }
+        }
+        for (c, a_l) in c2.zip(a2) {
+            let (x0, x1) = a_l.split_at(s);
+            for ((o, &x), &y) in out.iter_mut().zip(x0).zip(x1) {
+                *o -= c[0] * x + c[1] * y;
             }
         }
     }
