@@ -192,18 +192,18 @@ impl Nonuniform {
         }
         let a = &self.a[..s * s];
         let (w0, w1, a_i) = (&self.weight[0][..s], &self.weight[1][..s], &a[i * s..(i + 1) * s]);
-        for j in 0..s {
-            out[j] += (b0 * w0[j] + b1 * w1[j]) + total * a_i[j];
-        }
-        // − Σ_l c_il a_l^(j): row by row for a compile-time s (unrolled), else two rows a_l per
-        // pass over `out` (an odd s ends with one; s = 10: −1.5k instructions, s = 5: +0.1k).
+        // − Σ_l c_il a_l^(j): for a compile-time s as a dot product over l per j (fully unrolled:
+        // the stride of a_l^(j) in l costs nothing; s = 5: −0.4k against axpys over rows), else
+        // by axpys with two rows a_l per pass over `out` (an odd s ends with one).
         if S > 0 {
-            for (&c, a_l) in c_i.iter().zip(a.chunks_exact(s)) {
-                for (o, &x) in out.iter_mut().zip(a_l) {
-                    *o -= c * x;
-                }
+            for j in 0..s {
+                let ca: f64 = (0..s).map(|l| c_i[l] * a[l * s + j]).sum();
+                out[j] += ((b0 * w0[j] + b1 * w1[j]) + total * a_i[j]) - ca;
             }
             return;
+        }
+        for j in 0..s {
+            out[j] += (b0 * w0[j] + b1 * w1[j]) + total * a_i[j];
         }
         let (c2, a2) = (c_i.chunks_exact(2), a.chunks_exact(2 * s));
         if let (&[c], Some(a_l)) = (c2.remainder(), a2.remainder().get(..s)) {
