@@ -483,6 +483,8 @@ pub struct ContactValues {
     dchi_dx: [Vec<f64>; 2],
     /// w_a(σ_k) = ∂X_a/∂n_k, `[a]` over k.
     weight: [Vec<f64>; 2],
+    /// (c_a, k_a) of the monomials w_a(σ) = c_a σ^{k_a}.
+    monomial: [(f64, usize); 2],
     /// Whether `dchi_dx`/`weight` describe the current ∂χ (not after [`ContactValues::update_dual`]).
     factored: bool,
     /// Whether `dchi` holds the current ∂χ (not after the crate-internal factored-only update).
@@ -499,6 +501,8 @@ pub struct MomentFactors<'a> {
     pub dchi_dx: [&'a [f64]; 2],
     /// ∂X_a/∂n_k over k.
     pub weight: [&'a [f64]; 2],
+    /// (c_a, k_a) with w_a(σ) = c_a σ^{k_a}: `weight[a][k]` = c_a σ_k^{k_a} (k_a ≤ 3).
+    pub monomial: [(f64, usize); 2],
 }
 
 impl ContactValues {
@@ -511,6 +515,7 @@ impl ContactValues {
             dchi: vec![0.0; s * s * s],
             dchi_dx: [vec![0.0; s * s], vec![0.0; s * s]],
             weight: [vec![0.0; s], vec![0.0; s]],
+            monomial: [(0.0, 0); 2],
             factored: false,
             tabulated: false,
             n_dual: vec![zero; s],
@@ -544,6 +549,7 @@ impl ContactValues {
         let poly = model.polynomials(moments_sized::<S>(sigma, n));
         let [wa, wb] = &mut self.weight;
         let [(ca, ea), (cb, eb)] = poly.weight;
+        self.monomial = poly.weight;
         for ((wa, wb), &x) in wa[..s].iter_mut().zip(&mut wb[..s]).zip(&sigma[..s]) {
             let p = [1.0, x, x * x, x * x * x];
             *wa = ca * p[ea];
@@ -658,6 +664,7 @@ impl ContactValues {
         self.factored.then(|| MomentFactors {
             dchi_dx: [&self.dchi_dx[0], &self.dchi_dx[1]],
             weight: [&self.weight[0], &self.weight[1]],
+            monomial: self.monomial,
         })
     }
 

@@ -19,12 +19,14 @@ const SYSTEM: &str = "I_ijl Laplacian";
 
 /// From this many species on, the Laplacian system is solved through its low-rank structure
 /// ([`Nonuniform::solve_low_rank`], O(s²)) instead of by an (s−1) × (s−1) factorisation (O(s³),
-/// cheaper only for the smallest systems).
+/// cheaper only for the smallest systems); then G_ilj of the built-in contact models is held
+/// factored (see [`Nonuniform`]; below, the s³ table built from the rank-2 ∂χ is cheaper).
 const LOW_RANK_FROM: usize = 4;
 
-/// From this many species on, the built-in contact models hold G_ilj factored (the gradient sums
-/// O(s²) per row, see [`Nonuniform`]); below it the s³ table (built from the factors) is cheaper.
-const FACTORED_FROM: usize = 4;
+/// From this many species on, the factored gradient sums are evaluated as cubics in σ_j
+/// ([`Nonuniform::add_gradient_sums`]); below, with the table a_i^(j) (s = 5: −0.16k instructions
+/// against the cubics; s = 10: +4.7k).
+const POLYNOMIAL_FROM: usize = 6;
 
 /// The gradient factors of the non-uniform contact values, with their working arrays:
 /// G_ilj = ∂ln χ_il/∂n_j + Ĩ_ilj, Ĩ_ilj = I_ilj/n_j — the bracket (n_j∂ln χ_il/∂n_j + I_ilj) of seed
@@ -32,25 +34,36 @@ const FACTORED_FROM: usize = 4;
 /// the combination every first-order source needs (spec §10.1, §13), always in sums
 /// Σ_l c_il G_ilj ([`Nonuniform::add_gradient_sums`]).
 ///
-/// With Ĩ_ilj = a_i^(j) − a_l^(j) and, for the built-in contact models, the rank-2 form
-/// ∂χ_il/∂n_j = Σ_a F_a,il w_a,j ([`crate::contact::MomentFactors`]), G_ilj is held factored:
-/// G_ilj = Σ_a (F_a,il/χ_il) w_a,j + a_i^(j) − a_l^(j) (O(s²) numbers, no s³ table). Only for a
-/// contact model without that form ([`crate::contact::ContactValues::update_dual`]) is the table
-/// G_ilj itself built.
+/// From s = 4 on, with the built-in contact models, G_ilj is held factored (O(s) numbers per
+/// species, no s³ table): the rank-2 form ∂χ_il/∂n_j = Σ_a F_a,il w_a,j with the monomial weights
+/// w_a,j = c_a σ_j^{k_a} ([`crate::contact::MomentFactors`]) and the low-rank potentials
+/// a_i^(j) = Σ_q u_iq σ_j^q (q = 0…3, [`Nonuniform::solve_low_rank`]) make
+///
+/// G_ilj = Σ_a (F_a,il/χ_il) c_a σ_j^{k_a} + Σ_q (u_iq − u_lq) σ_j^q,
+///
+/// a cubic polynomial in σ_j (from [`POLYNOMIAL_FROM`] species on the gradient sums use it as such;
+/// below, the s × s table a_i^(j) is expanded from u). Otherwise (s ≤ 3, where a_i^(j) is a general s × s table, or a
+/// contact model without the rank-2 form, [`crate::contact::ContactValues::update_dual`]) the
+/// table G_ilj itself is built.
 #[derive(Debug, Clone)]
 pub struct Nonuniform {
     s: usize,
     /// G_ilj, stored `[(j*s + i)*s + l]` (contiguous in l): the general route only.
     gradient: Vec<f64>,
-    /// Whether G_ilj is held factored (`dlnchi_dx`, `weight`, `a`) rather than in `gradient`.
+    /// Whether G_ilj is held factored (`dlnchi_dx` with `monomial`, `u`, `sigma`, or below
+    /// [`POLYNOMIAL_FROM`] species with `weight`, `a`) rather than in `gradient`.
     factored: bool,
     /// ∂ln χ_il/∂X_a = F_a,il/χ_il, row-major s × s, for the two moments X_a (factored route).
     dlnchi_dx: [Vec<f64>; 2],
-    /// w_a,j = ∂X_a/∂n_j over j (factored route).
+    /// (c_a, k_a) of w_a,j = c_a σ_j^{k_a} (factored route).
+    monomial: [(f64, usize); 2],
+    /// σ_j (factored route).
+    sigma: Vec<f64>,
+    /// w_a,j over j (factored route below [`POLYNOMIAL_FROM`] species).
     weight: [Vec<f64>; 2],
     /// ∂βμ_i^ex/∂n_j, row-major (scratch of the factorised route).
     dmu: Vec<f64>,
-    /// a_i^(j) at `[i*s + j]` (row i: the s values over j).
+    /// a_i^(j) at `[i*s + j]` (row i: the s values over j); with the factored G only the u_iq.
     a: Vec<f64>,
     /// The (s−1) × (s−1) Laplacian with the reference species dropped, and its right-hand sides
     /// R̃_ij (rows i ≠ r), overwritten by the solutions a_i^(j).
@@ -73,6 +86,8 @@ impl Nonuniform {
             gradient: vec![0.0; s * s * s],
             factored: false,
             dlnchi_dx: [vec![0.0; s * s], vec![0.0; s * s]],
+            monomial: [(0.0, 0); 2],
+            sigma: vec![0.0; s],
             weight: [vec![0.0; s], vec![0.0; s]],
             dmu: vec![0.0; s * s],
             a: vec![0.0; s * s],
@@ -93,13 +108,6 @@ impl Nonuniform {
         (!self.factored).then(|| &self.gradient[start..start + self.s])
     }
 
-    /// The gauge potentials a_i^(j) of I_ilj = a_i^(j) − a_l^(j) (see [`Nonuniform::update`]), at
-    /// `[i*s + j]`.
-    #[inline]
-    pub fn gauge_potentials(&self) -> &[f64] {
-        &self.a
-    }
-
     /// Solves the Laplacian system of spec §10.2 for every j at once, then holds G_ilj: factored
     /// for the built-in contact models, as a table otherwise (see [`Nonuniform`]).
     pub fn update(&mut self, p: &Pairs) -> Result<(), Error> {
@@ -116,9 +124,8 @@ impl Nonuniform {
         } else {
             self.a.fill(0.0);
         }
-        let chi = &p.chi[..s * s];
         match p.contact.moment_factors() {
-            Some(f) if s < FACTORED_FROM => {
+            Some(f) if s < LOW_RANK_FROM => {
                 let (f0, f1) = (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]);
                 let (w0, w1) = (&f.weight[0][..s], &f.weight[1][..s]);
                 self.tabulate::<S>(p, |j, ij| f0[ij] * w0[j] + f1[ij] * w1[j]);
@@ -126,17 +133,27 @@ impl Nonuniform {
             }
             Some(f) => {
                 // ∂ln χ_il/∂X_a = F_a,il/χ_il.
+                let chi = &p.chi[..s * s];
                 for (out, f) in self.dlnchi_dx.iter_mut().zip(f.dchi_dx) {
                     for ((o, &f), &c) in out[..s * s].iter_mut().zip(&f[..s * s]).zip(chi) {
                         *o = f / c;
                     }
                 }
-                for (w, f) in self.weight.iter_mut().zip(f.weight) {
-                    w[..s].copy_from_slice(&f[..s]);
+                if s < POLYNOMIAL_FROM {
+                    self.potentials_from_u::<S>(p);
+                    for (w, f) in self.weight.iter_mut().zip(f.weight) {
+                        w[..s].copy_from_slice(&f[..s]);
+                    }
+                } else {
+                    self.monomial = f.monomial;
+                    self.sigma[..s].copy_from_slice(&p.diameter[..s]);
                 }
                 self.factored = true;
             }
             None => {
+                if s >= LOW_RANK_FROM {
+                    self.potentials_from_u::<S>(p);
+                }
                 let dchi = &p.contact.dchi_values()[..s * s * s];
                 self.tabulate::<S>(p, |j, ij| dchi[j * s * s + ij]);
                 self.factored = false;
@@ -164,12 +181,15 @@ impl Nonuniform {
     }
 
     /// out_j += Σ_l c_il G_ilj for every j (the gradient sums of spec §10.1 and §13), for s = S known
-    /// at compile time (S = 0: any s). In the factored form (see [`Nonuniform`])
+    /// at compile time (S = 0: any s). In the factored form (see [`Nonuniform`]), with
+    /// b_a = Σ_l c_il ∂ln χ_il/∂X_a, T = Σ_l c_il and e_q = Σ_l c_il u_lq,
     ///
-    /// Σ_l c_il G_ilj = Σ_a (Σ_l c_il ∂ln χ_il/∂X_a) w_a,j + (Σ_l c_il) a_i^(j) − Σ_l c_il a_l^(j),
+    /// Σ_l c_il G_ilj = Σ_q v_q σ_j^q, v_q = T u_iq − e_q + Σ_a b_a c_a δ_{q,k_a},
     ///
-    /// three dot products over l and then axpys over j with the rows a_i, a_l (contiguous in j):
-    /// no s³ table is read; otherwise dot products with the rows of the table.
+    /// seven dot products over l and one cubic in σ_j per j (Horner): O(s) per entry, no s³ table;
+    /// below [`POLYNOMIAL_FROM`] species as Σ_a b_a w_a,j + T a_i^(j) − Σ_l c_il a_l^(j) with the
+    /// table a (one unrolled dot product over l per j); otherwise dot products with the rows of the
+    /// table G.
     #[inline(always)]
     pub fn add_gradient_sums<const S: usize>(&self, i: usize, c_i: &[f64], out: &mut [f64]) {
         let s = sized::<S>(self.s);
@@ -184,38 +204,43 @@ impl Nonuniform {
         }
         let (h0, h1) = (&self.dlnchi_dx[0][..s * s], &self.dlnchi_dx[1][..s * s]);
         let (h0, h1) = (&h0[i * s..][..s], &h1[i * s..][..s]);
-        let (mut b0, mut b1, mut total) = (0.0, 0.0, 0.0);
-        for l in 0..s {
-            b0 += c_i[l] * h0[l];
-            b1 += c_i[l] * h1[l];
-            total += c_i[l];
-        }
-        let a = &self.a[..s * s];
-        let (w0, w1, a_i) = (&self.weight[0][..s], &self.weight[1][..s], &a[i * s..(i + 1) * s]);
-        // − Σ_l c_il a_l^(j): for a compile-time s as a dot product over l per j (fully unrolled:
-        // the stride of a_l^(j) in l costs nothing; s = 5: −0.4k against axpys over rows), else
-        // by axpys with two rows a_l per pass over `out` (an odd s ends with one).
-        if S > 0 {
+        if s < POLYNOMIAL_FROM {
+            let (mut b0, mut b1, mut total) = (0.0, 0.0, 0.0);
+            for l in 0..s {
+                b0 += c_i[l] * h0[l];
+                b1 += c_i[l] * h1[l];
+                total += c_i[l];
+            }
+            let a = &self.a[..s * s];
+            let (w0, w1, a_i) = (&self.weight[0][..s], &self.weight[1][..s], &a[i * s..(i + 1) * s]);
             for j in 0..s {
                 let ca: f64 = (0..s).map(|l| c_i[l] * a[l * s + j]).sum();
                 out[j] += ((b0 * w0[j] + b1 * w1[j]) + total * a_i[j]) - ca;
             }
             return;
         }
-        for j in 0..s {
-            out[j] += (b0 * w0[j] + b1 * w1[j]) + total * a_i[j];
+        let u = &self.u[..4 * s];
+        let (u0, rest) = u.split_at(s);
+        let (u1, rest) = rest.split_at(s);
+        let (u2, u3) = rest.split_at(s);
+        let (mut b0, mut b1, mut total, mut e) = (0.0, 0.0, 0.0, [0.0; 4]);
+        for l in 0..s {
+            let c = c_i[l];
+            b0 += c * h0[l];
+            b1 += c * h1[l];
+            total += c;
+            e[0] += c * u0[l];
+            e[1] += c * u1[l];
+            e[2] += c * u2[l];
+            e[3] += c * u3[l];
         }
-        let (c2, a2) = (c_i.chunks_exact(2), a.chunks_exact(2 * s));
-        if let (&[c], Some(a_l)) = (c2.remainder(), a2.remainder().get(..s)) {
-            for (o, &x) in out.iter_mut().zip(a_l) {
-                *o -= c * x;
-            }
+        let u_i = [u0[i], u1[i], u2[i], u3[i]];
+        let mut v: [f64; 4] = std::array::from_fn(|q| total * u_i[q] - e[q]);
+        for (b, &(c_a, k_a)) in [b0, b1].into_iter().zip(&self.monomial) {
+            v[k_a] += b * c_a;
         }
-        for (c, a_l) in c2.zip(a2) {
-            let (x0, x1) = a_l.split_at(s);
-            for ((o, &x), &y) in out.iter_mut().zip(x0).zip(x1) {
-                *o -= c[0] * x + c[1] * y;
-            }
+        for (o, &x) in out.iter_mut().zip(&self.sigma[..s]) {
+            *o += ((v[3] * x + v[2]) * x + v[1]) * x + v[0];
         }
     }
 
@@ -337,6 +362,15 @@ impl Nonuniform {
                 u[q * s + i] = inv * (((z[12 + q] * x + z[8 + q]) * x + z[4 + q]) * x + z[q]);
             }
         }
+        Ok(())
+    }
+
+    /// a_i^(j) = Σ_q u_iq σ_j^q of the low-rank route (see [`Nonuniform::solve_low_rank`]) into
+    /// `self.a`.
+    #[inline(always)]
+    fn potentials_from_u<const S: usize>(&mut self, p: &Pairs) {
+        let s = sized::<S>(p.s);
+        let (sigma, u) = (&p.diameter[..s], &self.u[..4 * s]);
         let (u0, rest) = u.split_at(s);
         let (u1, rest) = rest.split_at(s);
         let (u2, u3) = rest.split_at(s);
@@ -346,7 +380,6 @@ impl Nonuniform {
                 *a = ((u3 * x + u2) * x + u1) * x + u0;
             }
         }
-        Ok(())
     }
 }
 
@@ -497,6 +530,7 @@ mod tests {
                         nu.solve_laplacian::<0>(&p).unwrap();
                         let reference = differences(&nu);
                         nu.solve_low_rank::<0>(&p).unwrap();
+                        nu.potentials_from_u::<0>(&p);
                         let fast = differences(&nu);
                         // The scale of G_ilj: its ∂ln χ part, or the differences themselves.
                         let dchi = |k: usize| p.contact.dchi((k / s) % s, k % s, k / (s * s));
