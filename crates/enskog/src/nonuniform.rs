@@ -204,13 +204,13 @@ impl Nonuniform {
         }
         let (h0, h1) = (&self.dlnchi_dx[0][..s * s], &self.dlnchi_dx[1][..s * s]);
         let (h0, h1) = (&h0[i * s..][..s], &h1[i * s..][..s]);
+        let (mut b0, mut b1, mut total) = (0.0, 0.0, 0.0);
+        for l in 0..s {
+            b0 += c_i[l] * h0[l];
+            b1 += c_i[l] * h1[l];
+            total += c_i[l];
+        }
         if s < POLYNOMIAL_FROM {
-            let (mut b0, mut b1, mut total) = (0.0, 0.0, 0.0);
-            for l in 0..s {
-                b0 += c_i[l] * h0[l];
-                b1 += c_i[l] * h1[l];
-                total += c_i[l];
-            }
             let a = &self.a[..s * s];
             let (w0, w1, a_i) = (&self.weight[0][..s], &self.weight[1][..s], &a[i * s..(i + 1) * s]);
             for j in 0..s {
@@ -223,12 +223,9 @@ impl Nonuniform {
         let (u0, rest) = u.split_at(s);
         let (u1, rest) = rest.split_at(s);
         let (u2, u3) = rest.split_at(s);
-        let (mut b0, mut b1, mut total, mut e) = (0.0, 0.0, 0.0, [0.0; 4]);
+        let mut e = [0.0; 4];
         for l in 0..s {
             let c = c_i[l];
-            b0 += c * h0[l];
-            b1 += c * h1[l];
-            total += c;
             e[0] += c * u0[l];
             e[1] += c * u1[l];
             e[2] += c * u2[l];
@@ -540,6 +537,62 @@ mod tests {
                             assert!(
                                 (a - b).abs() <= (1e-13 + 2e-15 / phi) * big,
                                 "d={} s={s} spread={spread} φ={phi}: {a} vs {b} (scale {big})",
+                                d.get()
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The factored gradient sums (s ≥ 4: with the table a_i^(j) below `POLYNOMIAL_FROM`, as cubics
+    /// in σ_j from it) and the tabulated ones of the s ≤ 3 route equal the sums over the G table of
+    /// the general route (∂χ/∂n by dual numbers), for both models, s = 1…8, dilute and dense
+    /// states and a species of zero density.
+    #[test]
+    fn factored_gradient_sums_match_the_table() {
+        let sigma_all = [1.0, 1.7, 2.3, 0.8, 1.2, 3.1, 0.6, 1.05];
+        let x_all = [0.05, 0.03, 0.01, 0.08, 0.02, 0.004, 0.1, 0.3];
+        for d in [Dimension::Two, Dimension::Three] {
+            for s in 1..=8 {
+                let sigma = &sigma_all[..s];
+                let species = sigma.iter().map(|&x| Species { name: "A".into(), mass: x * x, diameter: x }).collect();
+                let mix = Mixture::new(d, species, &Restitution::Uniform(0.9), None).unwrap();
+                let mut p = crate::pair::Pairs::for_mixture(&mix);
+                let c = d.ball_volume_factor();
+                let di = d.get() as i32;
+                let phi0: f64 = c * x_all[..s].iter().zip(sigma).map(|(x, y)| x * y.powi(di)).sum::<f64>();
+                for (phi, zero) in [(1e-3, false), (0.3, true), (0.6, false)] {
+                    let mut n: Vec<f64> = x_all[..s].iter().map(|x| x * phi / phi0).collect();
+                    if zero && s > 1 {
+                        n[s / 2] = 0.0;
+                    }
+                    p.update(&n, 1.0);
+                    let mut fast = Nonuniform::new(s);
+                    fast.update(&p).unwrap();
+                    assert_eq!(fast.factored, s >= LOW_RANK_FROM);
+                    let mut general = p.clone();
+                    match d {
+                        Dimension::Three => general.contact.update_dual(&crate::contact::Bmcsl, sigma, &n),
+                        Dimension::Two => general.contact.update_dual(&crate::contact::JenkinsMancini, sigma, &n),
+                    }
+                    let mut table = Nonuniform::new(s);
+                    table.update(&general).unwrap();
+                    assert!(!table.factored);
+                    for i in 0..s {
+                        let c_i: Vec<f64> = (0..s).map(|l| 1.0 + 0.3 * l as f64 - 0.2 * i as f64).collect();
+                        let (mut a, mut b) = (vec![0.0; s], vec![0.0; s]);
+                        fast.add_gradient_sums::<0>(i, &c_i, &mut a);
+                        table.add_gradient_sums::<0>(i, &c_i, &mut b);
+                        let scale: f64 = (0..s)
+                            .flat_map(|j| (0..s).map(move |l| (j, l)))
+                            .map(|(j, l)| (c_i[l] * table.gradient_row(j, i).unwrap()[l]).abs())
+                            .fold(0.0, f64::max);
+                        for (x, y) in a.iter().zip(&b) {
+                            assert!(
+                                (x - y).abs() <= 1e-12 * scale,
+                                "d={} s={s} φ={phi} i={i}: {x} vs {y} (scale {scale})",
                                 d.get()
                             );
                         }
