@@ -524,7 +524,8 @@ impl ContactValues {
     }
 
     /// Evaluates χ_ij and the exact ∂χ_ij/∂n_k of a built-in model by the closed-form chain rule
-    /// through its two moments (formulas at [`ContactModel::polynomials`]).
+    /// through its two moments (formulas at [`ContactModel::polynomials`]): the rank-2 factors
+    /// and, unlike the closure's internal update, the full table ∂χ_ij/∂n_k = Σ_a ∂χ_ij/∂X_a w_a(σ_k).
     pub fn update(&mut self, model: ContactModel, sigma: &[f64], n: &[f64]) {
         crate::with_size!(self.s, S => {
             self.update_sized::<S>(model, sigma, n);

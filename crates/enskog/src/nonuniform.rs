@@ -37,14 +37,14 @@ const POLYNOMIAL_FROM: usize = 6;
 /// From s = 4 on, with the built-in contact models, G_ilj is held factored (O(s) numbers per
 /// species, no s³ table): the rank-2 form ∂χ_il/∂n_j = Σ_a F_a,il w_a,j with the monomial weights
 /// w_a,j = c_a σ_j^{k_a} ([`crate::contact::MomentFactors`]) and the low-rank potentials
-/// a_i^(j) = Σ_q u_iq σ_j^q (q = 0…3, [`Nonuniform::solve_low_rank`]) make
+/// a_i^(j) = Σ_q u_iq σ_j^q (q = 0…3, the Woodbury route of spec §10.2 / docs/theory.md §2) make
 ///
 /// G_ilj = Σ_a (F_a,il/χ_il) c_a σ_j^{k_a} + Σ_q (u_iq − u_lq) σ_j^q,
 ///
-/// a cubic polynomial in σ_j (from [`POLYNOMIAL_FROM`] species on the gradient sums use it as such;
-/// below, the s × s table a_i^(j) is expanded from u). Otherwise (s ≤ 3, where a_i^(j) is a general s × s table, or a
-/// contact model without the rank-2 form, [`crate::contact::ContactValues::update_dual`]) the
-/// table G_ilj itself is built.
+/// a cubic polynomial in σ_j (from 6 species on the gradient sums evaluate it as such; for s = 4, 5
+/// with the s × s table a_i^(j) expanded from u). Otherwise (s ≤ 3, where a_i^(j) is a general
+/// s × s table, or a contact model without the rank-2 form,
+/// [`crate::contact::ContactValues::update_dual`]) the table G_ilj itself is built.
 #[derive(Debug, Clone)]
 pub struct Nonuniform {
     s: usize,
@@ -187,7 +187,7 @@ impl Nonuniform {
     /// Σ_l c_il G_ilj = Σ_q v_q σ_j^q, v_q = T u_iq − e_q + Σ_a b_a c_a δ_{q,k_a},
     ///
     /// seven dot products over l and one cubic in σ_j per j (Horner): O(s) per entry, no s³ table;
-    /// below [`POLYNOMIAL_FROM`] species as Σ_a b_a w_a,j + T a_i^(j) − Σ_l c_il a_l^(j) with the
+    /// below `POLYNOMIAL_FROM` species as Σ_a b_a w_a,j + T a_i^(j) − Σ_l c_il a_l^(j) with the
     /// table a (one unrolled dot product over l per j); otherwise dot products with the rows of the
     /// table G.
     #[inline(always)]
