@@ -468,8 +468,11 @@ impl ContactModel {
 /// χ_ij and ∂χ_ij/∂n_k at one state, with the scratch space to recompute them without allocating.
 ///
 /// For the built-in models ([`ContactValues::update`]) χ_ij depends on the densities only through
-/// two moments X_a = Σ_k n_k w_a(σ_k), so ∂χ_ij/∂n_k = Σ_a (∂χ_ij/∂X_a) w_a(σ_k) is a rank-2 form,
-/// kept alongside the full table ([`ContactValues::moment_factors`]).
+/// two moments X_a = Σ_k n_k w_a(σ_k), so ∂χ_ij/∂n_k = Σ_a (∂χ_ij/∂X_a) w_a(σ_k) is a rank-2 form
+/// ([`ContactValues::moment_factors`]). The public [`ContactValues::update`] also expands it into
+/// the full s³ table; the closure's own update ([`crate::pair::Pairs::update`]) keeps the factors
+/// only, and then the table accessors ([`ContactValues::dchi_table`]) return `None`
+/// ([`ContactValues::dchi`] is computed from the factors).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactValues {
     s: usize,
@@ -480,8 +483,12 @@ pub struct ContactValues {
     dchi_dx: [Vec<f64>; 2],
     /// w_a(σ_k) = ∂X_a/∂n_k, `[a]` over k.
     weight: [Vec<f64>; 2],
-    /// Whether `dchi_dx`/`weight` describe the current `dchi` (not after [`ContactValues::update_dual`]).
+    /// (c_a, k_a) of the monomials w_a(σ) = c_a σ^{k_a}.
+    monomial: [(f64, usize); 2],
+    /// Whether `dchi_dx`/`weight` describe the current ∂χ (not after [`ContactValues::update_dual`]).
     factored: bool,
+    /// Whether `dchi` holds the current ∂χ (not after the crate-internal factored-only update).
+    tabulated: bool,
     n_dual: Vec<Dual64>,
     out: Vec<Dual64>,
 }
@@ -494,6 +501,8 @@ pub struct MomentFactors<'a> {
     pub dchi_dx: [&'a [f64]; 2],
     /// ∂X_a/∂n_k over k.
     pub weight: [&'a [f64]; 2],
+    /// (c_a, k_a) with w_a(σ) = c_a σ^{k_a}: `weight[a][k]` = c_a σ_k^{k_a} (k_a ≤ 3).
+    pub monomial: [(f64, usize); 2],
 }
 
 impl ContactValues {
@@ -506,23 +515,31 @@ impl ContactValues {
             dchi: vec![0.0; s * s * s],
             dchi_dx: [vec![0.0; s * s], vec![0.0; s * s]],
             weight: [vec![0.0; s], vec![0.0; s]],
+            monomial: [(0.0, 0); 2],
             factored: false,
+            tabulated: false,
             n_dual: vec![zero; s],
             out: vec![zero; s * s],
         }
     }
 
     /// Evaluates χ_ij and the exact ∂χ_ij/∂n_k of a built-in model by the closed-form chain rule
-    /// through its two moments (formulas at [`ContactModel::polynomials`]).
+    /// through its two moments (formulas at [`ContactModel::polynomials`]): the rank-2 factors
+    /// and, unlike the closure's internal update, the full table ∂χ_ij/∂n_k = Σ_a ∂χ_ij/∂X_a w_a(σ_k).
     pub fn update(&mut self, model: ContactModel, sigma: &[f64], n: &[f64]) {
-        crate::with_size!(self.s, S => self.update_sized::<S>(model, sigma, n))
+        crate::with_size!(self.s, S => {
+            self.update_sized::<S>(model, sigma, n);
+            self.expand_factors::<S>();
+        })
     }
 
-    /// [`ContactValues::update`] for s = S known at compile time (S = 0: any s).
+    /// χ_ij and the rank-2 factors of ∂χ_ij/∂n_k only ([`ContactValues::update`] without the s³
+    /// table: every consumer in the closure sums through [`ContactValues::moment_factors`]), for
+    /// s = S known at compile time (S = 0: any s).
     pub(crate) fn update_sized<const S: usize>(&mut self, model: ContactModel, sigma: &[f64], n: &[f64]) {
         let s = sized::<S>(self.s);
         self.update_moments::<S>(model, &sigma[..s], &n[..s]);
-        self.expand_factors::<S>();
+        self.tabulated = false;
     }
 
     /// χ_ij, ∂χ_ij/∂X_a and w_a(σ_k) of the built-in models from their polynomials in D_ij
@@ -533,6 +550,7 @@ impl ContactValues {
         let poly = model.polynomials(moments_sized::<S>(sigma, n));
         let [wa, wb] = &mut self.weight;
         let [(ca, ea), (cb, eb)] = poly.weight;
+        self.monomial = poly.weight;
         for ((wa, wb), &x) in wa[..s].iter_mut().zip(&mut wb[..s]).zip(&sigma[..s]) {
             let p = [1.0, x, x * x, x * x * x];
             *wa = ca * p[ea];
@@ -555,6 +573,7 @@ impl ContactValues {
                 *d = x * a + y * b;
             }
         }
+        self.tabulated = true;
     }
 
     /// Evaluates χ_ij and the exact ∂χ_ij/∂n_k of any [`ContactValue`] model by forward-mode dual
@@ -575,6 +594,7 @@ impl ContactValues {
             }
         }
         self.factored = false;
+        self.tabulated = true;
     }
 
     /// χ_ij.
@@ -589,30 +609,53 @@ impl ContactValues {
         &self.chi
     }
 
-    /// ∂χ_ij/∂n_k at constant n_{l≠k}.
+    /// ∂χ_ij/∂n_k at constant n_{l≠k}: from the table, or, when only the factors are held, as
+    /// Σ_a ∂χ_ij/∂X_a · w_a(σ_k) (the expression the table is expanded with, so the same bits).
     #[inline]
     pub fn dchi(&self, i: usize, j: usize, k: usize) -> f64 {
-        self.dchi[(k * self.s + i) * self.s + j]
+        let ij = i * self.s + j;
+        if self.tabulated {
+            self.dchi[k * self.s * self.s + ij]
+        } else {
+            self.dchi_dx[0][ij] * self.weight[0][k] + self.dchi_dx[1][ij] * self.weight[1][k]
+        }
+    }
+
+    /// The whole table ∂χ_ij/∂n_k, at `[(k*s + i)*s + j]`; `None` when only the rank-2 factors are
+    /// held (after the closure's internal update, see [`ContactValues`]).
+    #[inline]
+    pub fn dchi_table(&self) -> Option<&[f64]> {
+        self.tabulated.then_some(&self.dchi[..])
     }
 
     /// ∂χ_ij/∂n_k for fixed k, row i: the s values over j (contiguous).
+    ///
+    /// # Panics
+    /// When only the rank-2 factors are held ([`ContactValues::dchi_table`] is `None`): the table
+    /// routes read it only when [`ContactValues::moment_factors`] is `None`, where it is current.
     #[inline]
     pub fn dchi_row(&self, k: usize, i: usize) -> &[f64] {
         let start = (k * self.s + i) * self.s;
-        &self.dchi[start..start + self.s]
+        &self.dchi_values()[start..start + self.s]
     }
 
     /// ∂χ_ij/∂n_k for fixed k: the s × s block over (i, j), row-major (contiguous).
+    ///
+    /// # Panics
+    /// As [`ContactValues::dchi_row`].
     #[inline]
     pub fn dchi_block(&self, k: usize) -> &[f64] {
         let n = self.s * self.s;
-        &self.dchi[k * n..(k + 1) * n]
+        &self.dchi_values()[k * n..(k + 1) * n]
     }
 
     /// The whole table ∂χ_ij/∂n_k, at `[(k*s + i)*s + j]`.
+    ///
+    /// # Panics
+    /// As [`ContactValues::dchi_row`] (see [`ContactValues::dchi_table`] for the checked form).
     #[inline]
     pub fn dchi_values(&self) -> &[f64] {
-        &self.dchi
+        self.dchi_table().expect("∂χ/∂n held in factored form only: use dchi() or moment_factors()")
     }
 
     /// The rank-2 form of ∂χ_ij/∂n_k after [`ContactValues::update`] (`None` after
@@ -622,6 +665,7 @@ impl ContactValues {
         self.factored.then(|| MomentFactors {
             dchi_dx: [&self.dchi_dx[0], &self.dchi_dx[1]],
             weight: [&self.weight[0], &self.weight[1]],
+            monomial: self.monomial,
         })
     }
 
