@@ -628,34 +628,21 @@ impl ContactValues {
         self.tabulated.then_some(&self.dchi[..])
     }
 
-    /// ∂χ_ij/∂n_k for fixed k, row i: the s values over j (contiguous).
-    ///
-    /// # Panics
-    /// When only the rank-2 factors are held ([`ContactValues::dchi_table`] is `None`): the table
-    /// routes read it only when [`ContactValues::moment_factors`] is `None`, where it is current.
+    /// ∂χ_ij/∂n_k for fixed k, row i: the s values over j (contiguous), read from the table. For the
+    /// table routes of the closure, which run only when [`ContactValues::moment_factors`] is `None`
+    /// (after [`ContactValues::update_dual`]), where the table is current; callers outside the crate
+    /// use [`ContactValues::dchi_table`] or [`ContactValues::dchi`].
     #[inline]
-    pub fn dchi_row(&self, k: usize, i: usize) -> &[f64] {
+    pub(crate) fn dchi_row(&self, k: usize, i: usize) -> &[f64] {
         let start = (k * self.s + i) * self.s;
-        &self.dchi_values()[start..start + self.s]
+        &self.dchi[start..start + self.s]
     }
 
-    /// ∂χ_ij/∂n_k for fixed k: the s × s block over (i, j), row-major (contiguous).
-    ///
-    /// # Panics
-    /// As [`ContactValues::dchi_row`].
+    /// The whole table ∂χ_ij/∂n_k, at `[(k*s + i)*s + j]`, under the condition of
+    /// [`ContactValues::dchi_row`].
     #[inline]
-    pub fn dchi_block(&self, k: usize) -> &[f64] {
-        let n = self.s * self.s;
-        &self.dchi_values()[k * n..(k + 1) * n]
-    }
-
-    /// The whole table ∂χ_ij/∂n_k, at `[(k*s + i)*s + j]`.
-    ///
-    /// # Panics
-    /// As [`ContactValues::dchi_row`] (see [`ContactValues::dchi_table`] for the checked form).
-    #[inline]
-    pub fn dchi_values(&self) -> &[f64] {
-        self.dchi_table().expect("∂χ/∂n held in factored form only: use dchi() or moment_factors()")
+    pub(crate) fn dchi_values(&self) -> &[f64] {
+        &self.dchi
     }
 
     /// The rank-2 form of ∂χ_ij/∂n_k after [`ContactValues::update`] (`None` after
