@@ -372,16 +372,27 @@ impl Lu {
     /// contiguous rows of B; a non-finite result is `Error::Singular`. `N` as in [`Lu::factor`].
     #[inline(always)]
     pub fn solve<const N: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
+        self.substitute::<N>(b);
+        let n = sized::<N>(self.a.rows);
+        if all_finite(&b.data[..n * b.cols]) { Ok(()) } else { Err(Error::Singular { system }) }
+    }
+
+    /// [`Lu::solve`] without the finiteness check of the result, for callers that check what they
+    /// compute from it (the closure checks every output once, at the end). After a successful
+    /// [`Lu::factor`] every pivot is finite and non-zero, so a non-finite X can only come from a
+    /// non-finite B or from overflow, and it reaches the outputs.
+    #[inline(always)]
+    pub fn substitute<const N: usize>(&self, b: &mut Mat) {
         debug_assert!(N == 0 || N == self.a.rows);
         match N {
             2 => match b.cols {
-                1 => self.solve_2x2::<1>(b, system),
-                2 => self.solve_2x2::<2>(b, system),
-                3 => self.solve_2x2::<3>(b, system),
-                _ => self.solve_2x2::<0>(b, system),
+                1 => self.solve_2x2::<1>(b),
+                2 => self.solve_2x2::<2>(b),
+                3 => self.solve_2x2::<3>(b),
+                _ => self.solve_2x2::<0>(b),
             },
-            1..=12 => self.solve_columns::<N>(b, system),
-            _ => with_lu_size!(self.a.rows, K => self.solve_columns::<K>(b, system)),
+            1..=12 => self.solve_columns::<N>(b),
+            _ => with_lu_size!(self.a.rows, K => self.solve_columns::<K>(b)),
         }
     }
 
@@ -408,29 +419,40 @@ impl Lu {
         }
     }
 
-    /// [`Lu::solve`] for n = N (0: any) and the common column counts at compile time: 1, n, and
-    /// n + 1 (the s columns of a reduced (s−1) × (s−1) system of an s-species mixture, s ≤ 5).
+    /// [`Lu::substitute`] for the (S − 1) × (S − 1) systems, as [`Lu::factor_reduced`].
     #[inline(always)]
-    fn solve_columns<const N: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
-        match b.cols {
-            1 => self.solve_sized::<N, 1>(b, system),
-            m if m == N => self.solve_sized::<N, N>(b, system),
-            m if N > 0 && m == N + 1 => match N {
-                1 => self.solve_sized::<1, 2>(b, system),
-                2 => self.solve_sized::<2, 3>(b, system),
-                3 => self.solve_sized::<3, 4>(b, system),
-                4 => self.solve_sized::<4, 5>(b, system),
-                _ => self.solve_sized::<N, 0>(b, system),
-            },
-            _ => self.solve_sized::<N, 0>(b, system),
+    pub fn substitute_reduced<const S: usize>(&self, b: &mut Mat) {
+        match S {
+            3 => self.substitute::<2>(b),
+            4 => self.substitute::<3>(b),
+            5 => self.substitute::<4>(b),
+            _ => self.substitute::<0>(b),
         }
     }
 
-    /// [`Lu::solve`] for n = N and m = M right-hand sides known at compile time (0: any).
+    /// [`Lu::substitute`] for n = N (0: any) and the common column counts at compile time: 1, n, and
+    /// n + 1 (the s columns of a reduced (s−1) × (s−1) system of an s-species mixture, s ≤ 5).
+    #[inline(always)]
+    fn solve_columns<const N: usize>(&self, b: &mut Mat) {
+        match b.cols {
+            1 => self.solve_sized::<N, 1>(b),
+            m if m == N => self.solve_sized::<N, N>(b),
+            m if N > 0 && m == N + 1 => match N {
+                1 => self.solve_sized::<1, 2>(b),
+                2 => self.solve_sized::<2, 3>(b),
+                3 => self.solve_sized::<3, 4>(b),
+                4 => self.solve_sized::<4, 5>(b),
+                _ => self.solve_sized::<N, 0>(b),
+            },
+            _ => self.solve_sized::<N, 0>(b),
+        }
+    }
+
+    /// [`Lu::substitute`] for n = N and m = M right-hand sides known at compile time (0: any).
     #[inline(never)]
-    fn solve_sized<const N: usize, const M: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
+    fn solve_sized<const N: usize, const M: usize>(&self, b: &mut Mat) {
         if N == 2 {
-            return self.solve_2x2::<M>(b, system);
+            return self.solve_2x2::<M>(b);
         }
         let n = sized::<N>(self.a.rows);
         let m = sized::<M>(b.cols);
@@ -451,7 +473,6 @@ impl Lu {
             unrolled!(N; i => forward_row(lu, bd, N, m, i));
             unrolled!(N; i => backward_row(lu, bd, N, m, N - 1 - i));
         }
-        if all_finite(bd) { Ok(()) } else { Err(Error::Singular { system }) }
     }
 
     /// [`Lu::factor`] for n = 2 (the binary mixtures' systems), the same elimination written out:
@@ -471,10 +492,10 @@ impl Lu {
         if a[0] != 0.0 && a[3] != 0.0 && all_finite(&a[..]) { Ok(()) } else { Err(Error::Singular { system }) }
     }
 
-    /// [`Lu::solve`] for n = 2 and M right-hand sides (0: any): swap, y_1 = b_1 − l b_0,
+    /// [`Lu::substitute`] for n = 2 and M right-hand sides (0: any): swap, y_1 = b_1 − l b_0,
     /// x_1 = y_1/u_11, x_0 = (b_0 − u_01 x_1)/u_00.
     #[inline(always)]
-    fn solve_2x2<const M: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
+    fn solve_2x2<const M: usize>(&self, b: &mut Mat) {
         let m = sized::<M>(b.cols);
         let [u00, u01, l, u11] = [self.a.data[0], self.a.data[1], self.a.data[2], self.a.data[3]];
         let (b0, b1) = b.data[..2 * m].split_at_mut(m);
@@ -486,7 +507,6 @@ impl Lu {
             *x1 = (*x1 - l * *x0) * inv11;
             *x0 = (*x0 - u01 * *x1) * inv00;
         }
-        if all_finite(&b.data[..2 * m]) { Ok(()) } else { Err(Error::Singular { system }) }
     }
 }
 

@@ -287,7 +287,7 @@ impl Nonuniform {
             }
         } else {
             self.lu.factor_reduced::<S>(SYSTEM)?;
-            self.lu.solve_reduced::<S>(&mut self.rhs, SYSTEM)?;
+            self.lu.substitute_reduced::<S>(&mut self.rhs);
         }
         let rhs = &self.rhs.as_slice()[..m * s];
         let a = &mut self.a[..s * s];
@@ -350,7 +350,7 @@ impl Nonuniform {
             }
         }
         self.lu4.factor::<4>(SYSTEM)?;
-        self.lu4.solve::<4>(&mut self.z, SYSTEM)?;
+        self.lu4.substitute::<4>(&mut self.z);
         // a_i^(j) = Σ_q u_iq σ_j^q, u_iq = Σ_p σ_i^p Z_pq / d_i.
         let z = &self.z.as_slice()[..16];
         let u = &mut self.u[..4 * s];

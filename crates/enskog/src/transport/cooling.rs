@@ -48,7 +48,7 @@ impl ZetaU {
         let (v, rows) = self.rows[..s + 5 * s * s].split_at_mut(s);
         let (zeta_u0, n_total) = system::<S>(p, th, zeta0, c, self.lu.matrix(), &mut self.e, v, rows);
         self.lu.factor::<S>("first-order cooling rate (e_i)")?;
-        self.lu.solve::<S>(&mut self.e, "first-order cooling rate (e_i)")?;
+        self.lu.substitute::<S>(&mut self.e);
         let (e, s_i) = (&self.e.as_slice()[..s], &th.s_i[..s]);
         let sum: f64 = v.iter().zip(e).zip(s_i).map(|((v, e), s)| v * e * s * s).sum();
         let zeta_u1 = c.b3 / (p.c.d * n_total * p.temperature) * sum;

@@ -261,7 +261,7 @@ impl HeatFlux {
         let h = (p.c.d + 2.0) / 2.0;
         self.lu.load_shifted::<S>(&self.tables.gamma, -2.0 * zeta0);
         self.lu.factor::<S>("thermal conductivity (λ_i)")?;
-        self.lu.solve::<S>(&mut self.lambda_bar, "thermal conductivity (λ_i)")?;
+        self.lu.substitute::<S>(&mut self.lambda_bar);
         let (lb, lk) = (&self.lambda_bar.as_slice()[..s], &mut self.conductivity_partial.as_mut_slice()[..s]);
         let (s_i, y, x_colsum) = (&th.s_i[..s], &self.y_lambda[..s], &self.x_colsum[..s]);
         let mut sum = rest;
@@ -349,10 +349,10 @@ impl HeatFlux {
         add_products::<S, 2>(s, [(kst, n_dt), (omega, y)], rq);
         self.lu.load_shifted::<S>(&self.tables.gamma, -0.5 * zeta0);
         self.lu.factor::<S>("thermal mobility (L_ij)")?;
-        self.lu.solve::<S>(&mut self.mobility_kinetic, "thermal mobility (L_ij)")?;
+        self.lu.substitute::<S>(&mut self.mobility_kinetic);
         self.lu.load_shifted::<S>(&self.tables.gamma, -1.5 * zeta0);
         self.lu.factor::<S>("Dufour coefficients (D_q,ij)")?;
-        self.lu.solve::<S>(&mut self.dufour_kinetic, "Dufour coefficients (D_q,ij)")?;
+        self.lu.substitute::<S>(&mut self.dufour_kinetic);
         let (lk, dk) =
             (&mut self.mobility_kinetic.as_mut_slice()[..s * s], &mut self.dufour_kinetic.as_mut_slice()[..s * s]);
         complete_kinetic(s, h, s_i, df, lk);

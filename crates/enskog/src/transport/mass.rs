@@ -222,7 +222,8 @@ impl Constraint {
             row_mut(&mut lu.matrix().as_mut_slice()[..s * s], r, s).fill(1.0);
             lu.factor::<S>(system)?;
             b.as_mut_slice()[r * cols..(r + 1) * cols].fill(0.0);
-            return lu.solve::<S>(b, system);
+            lu.substitute::<S>(b);
+            return Ok(());
         }
         let m = s - 1;
         match s {
@@ -248,7 +249,7 @@ impl Constraint {
                     a[i * m + i] += shift;
                 }
                 lu.factor_reduced::<S>(system)?;
-                lu.solve_reduced::<S>(b, system)?;
+                lu.substitute_reduced::<S>(b);
             }
         }
         // Back to the full layout: X_r = −Σ_{i≠r} X_i over the reduced rows, the row of r to row

@@ -153,7 +153,7 @@ impl ShearViscosity {
         let kappa = c.c_kappa * kappa_sum;
         self.bulk = kappa;
         self.lu.factor::<S>("shear viscosity (η_i^k)")?;
-        self.lu.solve::<S>(&mut self.kinetic_partial, "shear viscosity (η_i^k)")?;
+        self.lu.substitute::<S>(&mut self.kinetic_partial);
         let eta = &self.kinetic_partial.as_slice()[..s];
         let coll: f64 = v.iter().zip(eta).map(|(v, e)| v * e).sum();
         self.kinetic = eta.iter().sum();
