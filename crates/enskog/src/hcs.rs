@@ -30,7 +30,8 @@
 //!
 //! Density derivatives ([`HcsDerivatives`]): the implicit-function theorem on the same equations,
 //! reduced with the homogeneity of the rates to the (s − 1) × (s − 1) Newton matrix (a scalar for
-//! s = 2), with ∂χ_ij/∂n_k through the two-moment form of the contact values (O(s²) instead of O(s³)).
+//! s = 2: the solver's F′ at its last iterate, rescaled to the solution by the same homogeneity,
+//! [`Thermal::slope`]), with ∂χ_ij/∂n_k through the two-moment form of the contact values (O(s²) instead of O(s³)).
 
 use crate::error::Error;
 use crate::linalg::{Lu, Mat, sized};
@@ -548,18 +549,26 @@ impl BinaryRates {
         if f.is_finite() { f } else { f64::INFINITY }
     }
 
+    /// F′ = ∂(ζ_o − ζ_r)/∂u = ζ_oo/2 + φ(ζ_or − ζ_ro) + q_or + q_ro with φ = s_o/w² (see
+    /// [`Binary::eval`]): the s = 2 Newton matrix of [`HcsDerivatives`] at these temperatures.
+    #[inline(always)]
+    fn slope(&self) -> f64 {
+        let phi = self.s_o * (0.5 / self.sum);
+        0.5 * self.zeta_oo + phi * self.dz + self.q_or + self.q_ro
+    }
+
     /// The step in u of Householder's method of order 4,
     /// δ = n (1 + l₂/2)/(1 + l₂ + l₃/6) with n = −F/F′, l₂ = n F″/F′, l₃ = n² F‴/F′ (the root of the
     /// cubic Taylor model to O(n⁴); quartic convergence), or Newton's n where the corrections are
     /// large (|l₂| or |l₃| > 1). The derivatives (see [`Binary::eval`]), with φ = s_o/w²:
-    /// F′ = ζ_oo/2 + φ(ζ_or − ζ_ro) + q_or + q_ro,
+    /// F′ of [`BinaryRates::slope`],
     /// F″ = ζ_oo/4 + φ(1−φ)(ζ_or − ζ_ro) + (2φ−1)q_or + (2φ+1)q_ro,
     /// F‴ = ζ_oo/8 + φ(1 − 3φ(1−φ))(ζ_or − ζ_ro) + (1 − 3φ²)q_or + (1 + 3φ(2−φ))q_ro.
     /// Not finite where F′ = 0.
     #[inline(always)]
     fn step(&self) -> f64 {
         let (phi, dz, q_or, q_ro) = (self.s_o * (0.5 / self.sum), self.dz, self.q_or, self.q_ro);
-        let df = 0.5 * self.zeta_oo + phi * dz + q_or + q_ro;
+        let df = self.slope();
         let d2f = 0.25 * self.zeta_oo + phi * (1.0 - phi) * dz + (2.0 * phi - 1.0) * q_or + (2.0 * phi + 1.0) * q_ro;
         let d3f = 0.125 * self.zeta_oo
             + phi * (1.0 - 3.0 * phi * (1.0 - phi)) * dz
@@ -638,6 +647,8 @@ pub struct HcsSolver {
     rates: Rates,
     lu: Lu,
     rhs: Mat,
+    /// For s = 2: F′ of [`BinaryRates::slope`] at the last iterate (T_r = T), for [`Thermal::slope`].
+    slope: f64,
     continuation: Option<Box<Pairs>>,
 }
 
@@ -653,6 +664,7 @@ impl HcsSolver {
             rates: Rates::new(s),
             lu: Lu::new(m),
             rhs: Mat::zeros(m, 1),
+            slope: f64::NAN,
             continuation: None,
         }
     }
@@ -703,6 +715,8 @@ impl HcsSolver {
                 self.hcs.report = report;
                 return Err(Error::NotConverged(report));
             }
+        } else if s == 2 {
+            self.slope = Binary::new(p, p.most_abundant()).eval(1.0).slope();
         }
         self.normalise::<S>(p, th, report);
         Ok(())
@@ -727,42 +741,46 @@ impl HcsSolver {
         let mut e = b.eval(x);
         let mut res = e.residual();
         let (mut polish, mut settled) = (false, false);
-        for it in 0..opts.max_iterations {
-            let converged = res <= opts.tolerance;
-            if converged && (res <= 1e-15 || polish || settled) {
-                return (true, it, res);
-            }
-            // Householder's step of order 4 in u_o (the derivatives are nearly free here).
-            let step = e.step();
-            if !step.is_finite() {
-                return (converged, it, res);
-            }
-            let big = step.abs();
-            let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
-            let tries = if converged { 1 } else { 40 };
-            let mut accepted = false;
-            for _ in 0..tries {
-                // u_o + λδ
-                let xt = x * exp_step::<true>(lambda * step);
-                let et = b.eval(xt);
-                let r_new = et.residual();
-                let armijo = r_new * r_new <= (1.0 - 1e-4 * lambda) * (res * res);
-                if armijo || (converged && r_new < res) {
-                    // Predicted next step |δ| r_new/res (linear model).
-                    settled = big * r_new <= SETTLED_STEP * res;
-                    (x, e, res) = (xt, et, r_new);
-                    self.g[o] = x;
-                    accepted = true;
-                    break;
+        let result = 'solve: {
+            for it in 0..opts.max_iterations {
+                let converged = res <= opts.tolerance;
+                if converged && (res <= 1e-15 || polish || settled) {
+                    break 'solve (true, it, res);
                 }
-                lambda *= 0.5;
+                // Householder's step of order 4 in u_o (the derivatives are nearly free here).
+                let step = e.step();
+                if !step.is_finite() {
+                    break 'solve (converged, it, res);
+                }
+                let big = step.abs();
+                let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
+                let tries = if converged { 1 } else { 40 };
+                let mut accepted = false;
+                for _ in 0..tries {
+                    // u_o + λδ
+                    let xt = x * exp_step::<true>(lambda * step);
+                    let et = b.eval(xt);
+                    let r_new = et.residual();
+                    let armijo = r_new * r_new <= (1.0 - 1e-4 * lambda) * (res * res);
+                    if armijo || (converged && r_new < res) {
+                        // Predicted next step |δ| r_new/res (linear model).
+                        settled = big * r_new <= SETTLED_STEP * res;
+                        (x, e, res) = (xt, et, r_new);
+                        self.g[o] = x;
+                        accepted = true;
+                        break;
+                    }
+                    lambda *= 0.5;
+                }
+                if !accepted {
+                    break 'solve (converged, it, res);
+                }
+                polish |= converged;
             }
-            if !accepted {
-                return (converged, it, res);
-            }
-            polish |= converged;
-        }
-        (res <= opts.tolerance, opts.max_iterations, res)
+            (res <= opts.tolerance, opts.max_iterations, res)
+        };
+        self.slope = e.slope();
+        result
     }
 
     /// Damped Newton from `g` for s > 2 (steps ≤ 2 in u, Armijo backtracking on the scaled residual).
@@ -925,7 +943,9 @@ impl HcsSolver {
         }
         self.g[r] = 1.0;
         self.g[o] = y.exp();
-        let res = b.eval(self.g[o]).residual();
+        let e = b.eval(self.g[o]);
+        self.slope = e.slope();
+        let res = e.residual();
         (res <= opts.tolerance, it, res)
     }
 
@@ -966,7 +986,7 @@ impl HcsSolver {
     }
 
     /// γ_i = g_i/Σ_j x_j g_j, T_i = γ_i T, the pair variables in `th`, and ζ⁽⁰⁾ (equal to
-    /// [`cooling_rate`]) from the [`CoolingTables`] of `th`.
+    /// [`cooling_rate`]) from the [`CoolingTables`] of `th`; for s = 2 also [`Thermal::slope`].
     fn normalise<const S: usize>(&mut self, p: &Pairs, th: &mut Thermal, report: SolverReport) {
         let s = sized::<S>(p.s);
         let (g, n) = (&self.g[..s], &p.n[..s]);
@@ -979,6 +999,11 @@ impl HcsSolver {
         th.update_sized::<S>(p, &hcs.t_i);
         hcs.zeta0 = th.cooling.update::<S>(p, &th.w);
         hcs.report = report;
+        if s == 2 {
+            // The rates are homogeneous of degree ½ in the T_i, and so is F′ in ln T_o: the solver's
+            // temperatures T g_k are the solution's times norm.
+            th.slope = self.slope / norm.sqrt();
+        }
     }
 }
 
@@ -1093,7 +1118,7 @@ impl HcsDerivatives {
         let m = s - 1;
         let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
         let (jt, jn) = (&self.jt.as_slice()[..s * s], &self.jn.as_slice()[..s * s]);
-        let (jt_r, jn_r) = (&jt[r * s..(r + 1) * s], &jn[r * s..(r + 1) * s]);
+        let jn_r = &jn[r * s..(r + 1) * s];
         let dt = &mut self.dt.as_mut_slice()[..s * s];
         // Σ_l n_l T_l, and T − T_j in row r of dt (which becomes a_j, then T_r a_j).
         let nt: f64 = n.iter().zip(t_i).map(|(a, b)| a * b).sum();
@@ -1102,9 +1127,9 @@ impl HcsDerivatives {
         }
         // s = 1: no equation besides Σ_l n_l T_l = nT.
         if m == 1 {
-            // s = 2: M is a scalar, v_oj = −(∂ζ_o/∂n_j − ∂ζ_r/∂n_j)/M.
+            // s = 2: M is a scalar (the solver's [`Thermal::slope`]), v_oj = −(∂ζ_o/∂n_j − ∂ζ_r/∂n_j)/M.
             let o = 1 - r;
-            let a = jt[o * s + o] - jt_r[o];
+            let a = th.slope;
             if a == 0.0 || !a.is_finite() {
                 return Err(Error::Singular { system: SYSTEM });
             }
@@ -1169,8 +1194,9 @@ impl HcsDerivatives {
 }
 
 /// The pair tables at the solution (`th`) for [`HcsDerivatives::update`], over ordered pairs:
-/// Z_ij = (2B/d) σ_ij^(d−1) ε_ij w_ij [2 − ε_ij(1 + t_ij)] = ζ_ij/(n_j χ_ij) into `z` and the Jacobian
-/// ∂ζ_k/∂ln T_l into `jt` (as in [`rates_kernel`]), with `FACT` (the two-moment form
+/// Z_ij = (2B/d) σ_ij^(d−1) ε_ij w_ij [2 − ε_ij(1 + t_ij)] = ζ_ij/(n_j χ_ij) into `z` and, for s > 2, the
+/// Jacobian ∂ζ_k/∂ln T_l into `jt` (as in [`rates_kernel`]; for s = 2 the one entry of the Newton matrix
+/// is [`Thermal::slope`]), with `FACT` (the two-moment form
 /// ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k of `f`) also V_a,i = Σ_j n_j Z_ij F_a,ij into `v`. The tables of
 /// ∂ζ⁽⁰⁾/∂n_k are the solver's [`CoolingTables`].
 #[inline(always)]
@@ -1181,6 +1207,8 @@ fn solution_tables<const S: usize, const FACT: bool>(
     d: &mut HcsDerivatives,
 ) {
     let s = sized::<S>(p.s);
+    // For s = 2 the Newton matrix is the solver's (Thermal::slope).
+    let jac = s > 2;
     let k = 2.0 * p.c.b / p.c.d;
     let (n, s_i, chi) = (&p.n[..s], &th.s_i[..s], &p.chi[..s * s]);
     let (sigma_dm1, eps, w, t) = (&p.sigma_dm1[..s * s], &p.eps[..s * s], &th.w[..s * s], &th.t[..s * s]);
@@ -1208,14 +1236,18 @@ fn solution_tables<const S: usize, const FACT: bool>(
             let (zeta, wqt) = (nchi * zz, nchi * c0w * et);
             let a = zeta * (0.5 / (si + sj));
             d_ii += a * si + wqt;
-            jt_i[j] = a * sj - wqt;
+            if jac {
+                jt_i[j] = a * sj - wqt;
+            }
             if FACT {
                 let nz = n[j] * zz;
                 v0 += nz * f0[i * s + j];
                 v1 += nz * f1[i * s + j];
             }
         }
-        jt_i[i] += d_ii;
+        if jac {
+            jt_i[i] += d_ii;
+        }
         if FACT {
             v[i] = v0;
             v[s + i] = v1;

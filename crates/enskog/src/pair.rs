@@ -230,6 +230,10 @@ pub struct Thermal {
     /// The pair sums of ζ⁽⁰⁾ and its density derivatives at these temperatures, filled by the HCS
     /// solver ([`crate::hcs::HcsSolver::solve`]) and read by [`crate::hcs::HcsDerivatives`].
     pub cooling: CoolingTables,
+    /// For s = 2: the Newton slope M = ∂(ζ_o − ζ_r)/∂ln T_o at these temperatures (r the most
+    /// abundant species, o the other), left by the HCS solver from its last evaluation and read by
+    /// [`crate::hcs::HcsDerivatives`]; NaN until then.
+    pub slope: f64,
 }
 
 impl Thermal {
@@ -241,6 +245,7 @@ impl Thermal {
             t: vec![0.0; s * s],
             w: vec![0.0; s * s],
             cooling: CoolingTables::new(s),
+            slope: f64::NAN,
         }
     }
 
