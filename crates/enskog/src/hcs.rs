@@ -1025,9 +1025,10 @@ pub struct HcsDerivatives {
     pub dzeta0: Vec<f64>,
     /// ∂ζ_k/∂ln T_l at the solution.
     jt: Mat,
-    /// ∂ζ_i/∂n_k at the solution.
+    /// ∂ζ_i/∂n_k at the solution (without the two-moment form of ∂χ/∂n; with it the right-hand
+    /// sides are formed without this table, see [`reduced_rhs`]).
     jn: Mat,
-    /// Z_ij = ζ_ij/(n_j χ_ij).
+    /// Z_ij = ζ_ij/(n_j χ_ij); with the two-moment form of ∂χ/∂n, Z_ij χ_ij.
     z: Mat,
     /// V_a,i = Σ_j n_j Z_ij ∂χ_ij/∂X_a, `[a * s + i]`.
     v: Vec<f64>,
@@ -1087,16 +1088,10 @@ impl HcsDerivatives {
                 solution_tables::<S, true>(p, th, Some(f), self);
                 let h = tables.h;
                 let (g0, g1) = (&f.weight[0][..s], &f.weight[1][..s]);
-                let (v0, v1) = (&self.v[..s], &self.v[s..2 * s]);
-                let (z, chi, jn) = (&self.z.as_slice()[..s * s], &p.chi[..s * s], &mut self.jn.as_mut_slice()[..s * s]);
-                // ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_a V_a,i w_a,k, and Σ_ij q_ij ∂χ_ij/∂n_k = Σ_a H_a w_a,k.
-                for i in 0..s {
-                    let range = i * s..(i + 1) * s;
-                    let (z_i, chi_i, jn_i) = (&z[range.clone()], &chi[range.clone()], &mut jn[range]);
-                    for k in 0..s {
-                        jn_i[k] = z_i[k] * chi_i[k] + (v0[i] * g0[k] + v1[i] * g1[k]);
-                    }
-                }
+                // ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_a V_a,i w_a,k (`z` holds Z_ik χ_ik), straight into the
+                // right-hand sides; and Σ_ij q_ij ∂χ_ij/∂n_k = Σ_a H_a w_a,k.
+                let rhs = (self.rhs.as_mut_slice(), self.rhs_last.as_mut_slice());
+                reduced_rhs::<S, true>(s, r, self.z.as_slice(), (&self.v, g0, g1), rhs);
                 for (t, (a, b)) in self.dzeta0[..s].iter_mut().zip(g0.iter().zip(g1)) {
                     *t += h[0] * a + h[1] * b;
                 }
@@ -1104,6 +1099,8 @@ impl HcsDerivatives {
             None => {
                 solution_tables::<S, false>(p, th, None, self);
                 density_jacobians::<S>(p, &self.z, &tables.q, &mut self.v, &mut self.jn, &mut self.dzeta0);
+                let rhs = (self.rhs.as_mut_slice(), self.rhs_last.as_mut_slice());
+                reduced_rhs::<S, false>(s, r, self.jn.as_slice(), (&[], &[], &[]), rhs);
             }
         }
         self.solve_reduced::<S>(p, th, r)?;
@@ -1111,14 +1108,14 @@ impl HcsDerivatives {
         Ok(())
     }
 
-    /// The reduced system of [`HcsDerivatives::update`] and ∂T_l/∂n_j = T_l (a_j + v_lj) into `dt`.
+    /// The reduced system of [`HcsDerivatives::update`] (its right-hand sides in `rhs`, `rhs_last`,
+    /// see [`reduced_rhs`]) and ∂T_l/∂n_j = T_l (a_j + v_lj) into `dt`.
     fn solve_reduced<const S: usize>(&mut self, p: &Pairs, th: &Thermal, r: usize) -> Result<(), Error> {
         const SYSTEM: &str = "HCS density derivatives";
         let s = sized::<S>(p.s);
         let m = s - 1;
         let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
-        let (jt, jn) = (&self.jt.as_slice()[..s * s], &self.jn.as_slice()[..s * s]);
-        let jn_r = &jn[r * s..(r + 1) * s];
+        let jt = &self.jt.as_slice()[..s * s];
         let dt = &mut self.dt.as_mut_slice()[..s * s];
         // Σ_l n_l T_l, and T − T_j in row r of dt (which becomes a_j, then T_r a_j).
         let nt: f64 = n.iter().zip(t_i).map(|(a, b)| a * b).sum();
@@ -1134,22 +1131,14 @@ impl HcsDerivatives {
                 return Err(Error::Singular { system: SYSTEM });
             }
             let (inv, c) = (1.0 / a, n[o] * t_i[o]);
+            let rhs = [self.rhs.as_slice()[0], self.rhs_last.as_slice()[0]];
             for j in 0..s {
-                let v = (jn_r[j] - jn[o * s + j]) * inv;
+                let v = rhs[j] * inv;
                 dt[o * s + j] = v;
                 dt[r * s + j] -= c * v;
             }
         } else if m > 1 {
             reduced_matrix::<S>(s, jt, r, self.lu.matrix().as_mut_slice());
-            let (rhs, last) = (&mut self.rhs.as_mut_slice()[..m * m], &mut self.rhs_last.as_mut_slice()[..m]);
-            for a in 0..m {
-                let k = if a < r { a } else { a + 1 };
-                let jn_k = &jn[k * s..(k + 1) * s];
-                for ((x, y), z) in rhs[a * m..(a + 1) * m].iter_mut().zip(jn_r).zip(jn_k) {
-                    *x = y - z;
-                }
-                last[a] = jn_r[m] - jn_k[m];
-            }
             self.lu.factor_reduced::<S>(SYSTEM)?;
             self.lu.solve_reduced::<S>(&mut self.rhs, SYSTEM)?;
             self.lu.solve_reduced::<S>(&mut self.rhs_last, SYSTEM)?;
@@ -1193,8 +1182,43 @@ impl HcsDerivatives {
     }
 }
 
+/// The right-hand sides of the reduced system of [`HcsDerivatives::update`],
+/// d_kj = ∂ζ_r/∂n_j − ∂ζ_k/∂n_j for the rows k ≠ r (row a: k = a, shifted past r): the columns
+/// j < s − 1 into the (s − 1) × (s − 1) first part of `out`, the column s − 1 into its second.
+/// Without `RANK2`, `base` is the s × s table ∂ζ_i/∂n_j; with it, `base` holds Z_ij χ_ij and
+/// ∂ζ_i/∂n_j = Z_ij χ_ij + Σ_a V_a,i w_a,j (the two-moment form, `rank2` = (V, w_0, w_1)), so that
+/// d_kj = (Z_rj χ_rj − Z_kj χ_kj) + Σ_a (V_a,r − V_a,k) w_a,j without the s × s table.
+#[inline(always)]
+fn reduced_rhs<const S: usize, const RANK2: bool>(
+    s: usize,
+    r: usize,
+    base: &[f64],
+    rank2: (&[f64], &[f64], &[f64]),
+    out: (&mut [f64], &mut [f64]),
+) {
+    let s = sized::<S>(s);
+    let m = s - 1;
+    let (base, (rhs, last)) = (&base[..s * s], (&mut out.0[..m * m], &mut out.1[..m]));
+    let base_r = &base[r * s..(r + 1) * s];
+    for a in 0..m {
+        let k = a + usize::from(a >= r);
+        let base_k = &base[k * s..(k + 1) * s];
+        let row = &mut rhs[a * m..(a + 1) * m];
+        let (v, g0, g1) = if RANK2 { (&rank2.0[..2 * s], &rank2.1[..s], &rank2.2[..s]) } else { rank2 };
+        let dv = if RANK2 { (v[r] - v[k], v[s + r] - v[s + k]) } else { (0.0, 0.0) };
+        for j in 0..s {
+            let mut x = base_r[j] - base_k[j];
+            if RANK2 {
+                x += dv.0 * g0[j] + dv.1 * g1[j];
+            }
+            if j < m { row[j] = x } else { last[a] = x }
+        }
+    }
+}
+
 /// The pair tables at the solution (`th`) for [`HcsDerivatives::update`], over ordered pairs:
-/// Z_ij = (2B/d) σ_ij^(d−1) ε_ij w_ij [2 − ε_ij(1 + t_ij)] = ζ_ij/(n_j χ_ij) into `z` and, for s > 2, the
+/// Z_ij = (2B/d) σ_ij^(d−1) ε_ij w_ij [2 − ε_ij(1 + t_ij)] = ζ_ij/(n_j χ_ij) (with `FACT`, Z_ij χ_ij) into
+/// `z` and, for s > 2, the
 /// Jacobian ∂ζ_k/∂ln T_l into `jt` (as in [`rates_kernel`]; for s = 2 the one entry of the Newton matrix
 /// is [`Thermal::slope`]), with `FACT` (the two-moment form
 /// ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k of `f`) also V_a,i = Σ_j n_j Z_ij F_a,ij into `v`. The tables of
@@ -1231,7 +1255,8 @@ fn solution_tables<const S: usize, const FACT: bool>(
             let c0w = k * sd_i[j] * e * w;
             let et = e * t_i[j];
             let zz = c0w * (2.0 - e - et);
-            z_i[j] = zz;
+            // Z_ij, or with the two-moment form Z_ij χ_ij (see `reduced_rhs`).
+            z_i[j] = if FACT { zz * chi_i[j] } else { zz };
             let nchi = n[j] * chi_i[j];
             let (zeta, wqt) = (nchi * zz, nchi * c0w * et);
             let a = zeta * (0.5 / (si + sj));
