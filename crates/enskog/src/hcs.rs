@@ -141,6 +141,14 @@ impl RateCoef {
         let wqt = w * self.q * t;
         (w * self.p - wqt, w * self.r + wqt, wqt)
     }
+
+    /// (ζ_ij, wR, wQt): [`RateCoef::terms`] with the scale split as wR + wQt, for kernels that sum
+    /// the t-parts wQt once per row for both the scale and the Jacobian diagonal.
+    #[inline(always)]
+    fn parts(self, w: f64, t: f64) -> (f64, f64, f64) {
+        let wqt = w * self.q * t;
+        (w * self.p - wqt, w * self.r, wqt)
+    }
 }
 
 /// [`RateCoef`] of every ordered pair (row-major), once per state.
@@ -251,24 +259,27 @@ fn rates_rows<const S: usize, const JAC: bool>(
         let (si, ui) = (s2[i], u[i]);
         let coef_i = &coef[i * s..(i + 1) * s];
         let jac_i: &mut [f64] = if JAC { &mut jac[i * s..(i + 1) * s] } else { &mut [] };
-        let (mut zeta_i, mut nu_i, mut d_ii) = (0.0, 0.0, 0.0);
+        // Σ_j wR_ij, Σ_j wQt_ij and Σ_j a_ij (a_ij = (ζ_ij/2)/(σ_i + σ_j)): ν_i = Σ wR + Σ wQt and
+        // the diagonal term Σ_j ∂ζ_ij/∂ln T_i = σ_i Σ_j a_ij + Σ_j wQt_ij.
+        let (mut zeta_i, mut nu_i, mut q_i, mut a_i) = (0.0, 0.0, 0.0, 0.0);
         for j in 0..s {
             let sj = s2[j];
             let sum = si + sj;
             let w = sum.sqrt();
-            let (z, scale, wqt) = coef_i[j].terms(w, sj * ui);
+            let (z, wr, wqt) = coef_i[j].parts(w, sj * ui);
             zeta_i += z;
-            nu_i += scale;
+            nu_i += wr;
+            q_i += wqt;
             if JAC {
                 let a = z * (0.5 / sum);
-                d_ii += a * si + wqt;
+                a_i += a;
                 jac_i[j] = a * sj - wqt;
             }
         }
         zeta[i] = zeta_i;
-        nu[i] = nu_i;
+        nu[i] = nu_i + q_i;
         if JAC {
-            jac_i[i] += d_ii;
+            jac_i[i] += si * a_i + q_i;
         }
     }
 }
@@ -1248,7 +1259,8 @@ fn solution_tables<const S: usize, const FACT: bool>(
         let (w_i, t_i, e_i, sd_i, chi_i) =
             (&w[range.clone()], &t[range.clone()], &eps[range.clone()], &sigma_dm1[range.clone()], &chi[range.clone()]);
         let (z_i, jt_i) = (&mut z[range.clone()], &mut jt[range.clone()]);
-        let (mut d_ii, mut v0, mut v1) = (0.0, 0.0, 0.0);
+        // The diagonal term σ_i Σ_j a_ij + Σ_j wQt_ij as in `rates_rows`.
+        let (mut a_i, mut q_i, mut v0, mut v1) = (0.0, 0.0, 0.0, 0.0);
         for j in 0..s {
             let (w, e, sj) = (w_i[j], e_i[j], s_i[j]);
             // c0 w with c0 = (2B/d) σ^(d−1) ε, and the parts of ∂ζ_ij/∂ln T of rates_kernel.
@@ -1260,7 +1272,8 @@ fn solution_tables<const S: usize, const FACT: bool>(
             let nchi = n[j] * chi_i[j];
             let (zeta, wqt) = (nchi * zz, nchi * c0w * et);
             let a = zeta * (0.5 / (si + sj));
-            d_ii += a * si + wqt;
+            a_i += a;
+            q_i += wqt;
             if jac {
                 jt_i[j] = a * sj - wqt;
             }
@@ -1271,7 +1284,7 @@ fn solution_tables<const S: usize, const FACT: bool>(
             }
         }
         if jac {
-            jt_i[i] += d_ii;
+            jt_i[i] += si * a_i + q_i;
         }
         if FACT {
             v[i] = v0;
