@@ -565,7 +565,7 @@ impl BinaryRates {
     #[inline(always)]
     fn slope(&self) -> f64 {
         let phi = self.s_o * (0.5 / self.sum);
-        0.5 * self.zeta_oo + phi * self.dz + self.q_or + self.q_ro
+        0.5 * self.zeta_oo + phi * self.dz + (self.q_or + self.q_ro)
     }
 
     /// The step in u of Householder's method of order 4,
@@ -574,17 +574,18 @@ impl BinaryRates {
     /// large (|l₂| or |l₃| > 1). The derivatives (see [`Binary::eval`]), with φ = s_o/w²:
     /// F′ of [`BinaryRates::slope`],
     /// F″ = ζ_oo/4 + φ(1−φ)(ζ_or − ζ_ro) + (2φ−1)q_or + (2φ+1)q_ro,
-    /// F‴ = ζ_oo/8 + φ(1 − 3φ(1−φ))(ζ_or − ζ_ro) + (1 − 3φ²)q_or + (1 + 3φ(2−φ))q_ro.
+    /// F‴ = ζ_oo/8 + φ(1 − 3φ(1−φ))(ζ_or − ζ_ro) + (1 − 3φ²)q_or + (1 + 3φ(2−φ))q_ro,
+    /// evaluated in the sum q_or + q_ro (shared with F′) as
+    /// F″ = ζ_oo/4 + φ(1−φ)(ζ_or − ζ_ro) + 2φ(q_or + q_ro) + (q_ro − q_or),
+    /// F‴ = ζ_oo/8 + (φ − 3φ·φ(1−φ))(ζ_or − ζ_ro) + (1 − 3φ·φ)(q_or + q_ro) + 2·3φ q_ro.
     /// Not finite where F′ = 0.
     #[inline(always)]
     fn step(&self) -> f64 {
         let (phi, dz, q_or, q_ro) = (self.s_o * (0.5 / self.sum), self.dz, self.q_or, self.q_ro);
+        let (qs, phi1, phi3) = (q_or + q_ro, phi * (1.0 - phi), 3.0 * phi);
         let df = self.slope();
-        let d2f = 0.25 * self.zeta_oo + phi * (1.0 - phi) * dz + (2.0 * phi - 1.0) * q_or + (2.0 * phi + 1.0) * q_ro;
-        let d3f = 0.125 * self.zeta_oo
-            + phi * (1.0 - 3.0 * phi * (1.0 - phi)) * dz
-            + (1.0 - 3.0 * phi * phi) * q_or
-            + (1.0 + 3.0 * phi * (2.0 - phi)) * q_ro;
+        let d2f = 0.25 * self.zeta_oo + phi1 * dz + 2.0 * phi * qs + (q_ro - q_or);
+        let d3f = 0.125 * self.zeta_oo + (phi - phi3 * phi1) * dz + (1.0 - phi3 * phi) * qs + 2.0 * phi3 * q_ro;
         let newton = -self.f / df;
         let l2 = newton * d2f / df;
         let l3 = newton * newton * d3f / df;
