@@ -602,8 +602,9 @@ impl Binary {
     fn new(p: &Pairs, r: usize) -> Self {
         let k = 2.0 * p.c.b / p.c.d;
         let (m, n, chi, sigma_dm1, eps) = (&p.m[..2], &p.n[..2], &p.chi[..4], &p.sigma_dm1[..4], &p.eps[..4]);
-        // The pair (a, b) is 2a + b: (r, r) = 3r, (r, o) = r + 1, (o, r) = 2 − r, (o, o) = 3o.
-        let o = 1 - r;
+        // The pair (a, b) is 2a + b: (r, r) = 3r, (r, o) = r + 1, (o, r) = 2 − r, (o, o) = 3o; r < 2,
+        // written r & 1 and o = r ^ 1 so that every index is known to be in bounds.
+        let (r, o) = (r & 1, (r & 1) ^ 1);
         let coef = |a: usize, b: usize| {
             let ab = 2 * a + b;
             RateCoef::new(k, sigma_dm1[ab], n[b] * chi[ab], eps[ab])
@@ -746,7 +747,7 @@ impl HcsSolver {
     /// current derivatives, which are nearly free here). From γ = 1 on the benchmark workload this
     /// takes 2 steps (3 evaluations) where Halley's cubic method took 2.6 (3.6).
     fn newton_binary(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
-        // g_r = 1 on entry (see `solve_sized`, `bracket`, `continuation`); g_o is kept equal to x.
+        // g_r = 1 on entry (see `solve_sized`, `bracket`, `continuation`); g_o = x on exit.
         let o = 1 - r;
         let b = Binary::new(p, r);
         let mut x = self.g[o];
@@ -778,7 +779,6 @@ impl HcsSolver {
                         // Predicted next step |δ| r_new/res (linear model).
                         settled = big * r_new <= SETTLED_STEP * res;
                         (x, e, res) = (xt, et, r_new);
-                        self.g[o] = x;
                         accepted = true;
                         break;
                     }
@@ -791,7 +791,7 @@ impl HcsSolver {
             }
             (res <= opts.tolerance, opts.max_iterations, res)
         };
-        self.slope = e.slope();
+        (self.g[o], self.slope) = (x, e.slope());
         result
     }
 
