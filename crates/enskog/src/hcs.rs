@@ -135,11 +135,12 @@ impl RateCoef {
     }
 
     /// (ζ_ij, scale of ζ_ij, wQt) at w = w_ij and t = t_ij; wQt is the part of the Jacobian carried
-    /// by t_ij (see [`rates_kernel`]).
+    /// by t_ij (see [`rates_kernel`]). Evaluated as w(P − Qt), w(R + Qt), w·Qt (one product fewer
+    /// where wQt is not used).
     #[inline(always)]
     fn terms(self, w: f64, t: f64) -> (f64, f64, f64) {
-        let wqt = w * self.q * t;
-        (w * self.p - wqt, w * self.r + wqt, wqt)
+        let qt = self.q * t;
+        (w * (self.p - qt), w * (self.r + qt), w * qt)
     }
 
     /// (ζ_ij, wR, wQt): [`RateCoef::terms`] with the scale split as wR + wQt, for kernels that sum
@@ -633,8 +634,9 @@ impl Binary {
         let (zeta_oo, nu_oo) = (self.zeta_oo * root, self.nu_oo * root);
         let sum = self.s_r + s_o;
         let w = (2.0 * sum).sqrt();
-        let (z_ro, nu_ro, q_ro) = self.ro.terms(w, s_o * self.u_r);
-        let (z_or, nu_or, q_or) = self.or.terms(w, self.s_r / s_o);
+        let (z_ro, wr_ro, q_ro) = self.ro.parts(w, s_o * self.u_r);
+        let (z_or, wr_or, q_or) = self.or.parts(w, self.s_r / s_o);
+        let (nu_ro, nu_or) = (wr_ro + q_ro, wr_or + q_or);
         BinaryRates {
             f: (zeta_oo + z_or) - (self.zeta_rr + z_ro),
             scale: (nu_oo + nu_or).max(self.nu_rr + nu_ro),
