@@ -30,7 +30,8 @@
 //!
 //! Density derivatives ([`HcsDerivatives`]): the implicit-function theorem on the same equations,
 //! reduced with the homogeneity of the rates to the (s − 1) × (s − 1) Newton matrix (a scalar for
-//! s = 2), with ∂χ_ij/∂n_k through the two-moment form of the contact values (O(s²) instead of O(s³)).
+//! s = 2: the solver's F′ at its last iterate, rescaled to the solution by the same homogeneity,
+//! [`Thermal::slope`]), with ∂χ_ij/∂n_k through the two-moment form of the contact values (O(s²) instead of O(s³)).
 
 use crate::error::Error;
 use crate::linalg::{Lu, Mat, sized};
@@ -134,11 +135,20 @@ impl RateCoef {
     }
 
     /// (ζ_ij, scale of ζ_ij, wQt) at w = w_ij and t = t_ij; wQt is the part of the Jacobian carried
-    /// by t_ij (see [`rates_kernel`]).
+    /// by t_ij (see [`rates_kernel`]). Evaluated as w(P − Qt), w(R + Qt), w·Qt (one product fewer
+    /// where wQt is not used).
     #[inline(always)]
     fn terms(self, w: f64, t: f64) -> (f64, f64, f64) {
+        let qt = self.q * t;
+        (w * (self.p - qt), w * (self.r + qt), w * qt)
+    }
+
+    /// (ζ_ij, wR, wQt): [`RateCoef::terms`] with the scale split as wR + wQt, for kernels that sum
+    /// the t-parts wQt once per row for both the scale and the Jacobian diagonal.
+    #[inline(always)]
+    fn parts(self, w: f64, t: f64) -> (f64, f64, f64) {
         let wqt = w * self.q * t;
-        (w * self.p - wqt, w * self.r + wqt, wqt)
+        (w * self.p - wqt, w * self.r, wqt)
     }
 }
 
@@ -250,24 +260,27 @@ fn rates_rows<const S: usize, const JAC: bool>(
         let (si, ui) = (s2[i], u[i]);
         let coef_i = &coef[i * s..(i + 1) * s];
         let jac_i: &mut [f64] = if JAC { &mut jac[i * s..(i + 1) * s] } else { &mut [] };
-        let (mut zeta_i, mut nu_i, mut d_ii) = (0.0, 0.0, 0.0);
+        // Σ_j wR_ij, Σ_j wQt_ij and Σ_j a_ij (a_ij = (ζ_ij/2)/(σ_i + σ_j)): ν_i = Σ wR + Σ wQt and
+        // the diagonal term Σ_j ∂ζ_ij/∂ln T_i = σ_i Σ_j a_ij + Σ_j wQt_ij.
+        let (mut zeta_i, mut nu_i, mut q_i, mut a_i) = (0.0, 0.0, 0.0, 0.0);
         for j in 0..s {
             let sj = s2[j];
             let sum = si + sj;
             let w = sum.sqrt();
-            let (z, scale, wqt) = coef_i[j].terms(w, sj * ui);
+            let (z, wr, wqt) = coef_i[j].parts(w, sj * ui);
             zeta_i += z;
-            nu_i += scale;
+            nu_i += wr;
+            q_i += wqt;
             if JAC {
                 let a = z * (0.5 / sum);
-                d_ii += a * si + wqt;
+                a_i += a;
                 jac_i[j] = a * sj - wqt;
             }
         }
         zeta[i] = zeta_i;
-        nu[i] = nu_i;
+        nu[i] = nu_i + q_i;
         if JAC {
-            jac_i[i] += d_ii;
+            jac_i[i] += si * a_i + q_i;
         }
     }
 }
@@ -548,23 +561,32 @@ impl BinaryRates {
         if f.is_finite() { f } else { f64::INFINITY }
     }
 
+    /// F′ = ∂(ζ_o − ζ_r)/∂u = ζ_oo/2 + φ(ζ_or − ζ_ro) + q_or + q_ro with φ = s_o/w² (see
+    /// [`Binary::eval`]): the s = 2 Newton matrix of [`HcsDerivatives`] at these temperatures.
+    #[inline(always)]
+    fn slope(&self) -> f64 {
+        let phi = self.s_o * (0.5 / self.sum);
+        0.5 * self.zeta_oo + phi * self.dz + (self.q_or + self.q_ro)
+    }
+
     /// The step in u of Householder's method of order 4,
     /// δ = n (1 + l₂/2)/(1 + l₂ + l₃/6) with n = −F/F′, l₂ = n F″/F′, l₃ = n² F‴/F′ (the root of the
     /// cubic Taylor model to O(n⁴); quartic convergence), or Newton's n where the corrections are
     /// large (|l₂| or |l₃| > 1). The derivatives (see [`Binary::eval`]), with φ = s_o/w²:
-    /// F′ = ζ_oo/2 + φ(ζ_or − ζ_ro) + q_or + q_ro,
+    /// F′ of [`BinaryRates::slope`],
     /// F″ = ζ_oo/4 + φ(1−φ)(ζ_or − ζ_ro) + (2φ−1)q_or + (2φ+1)q_ro,
-    /// F‴ = ζ_oo/8 + φ(1 − 3φ(1−φ))(ζ_or − ζ_ro) + (1 − 3φ²)q_or + (1 + 3φ(2−φ))q_ro.
+    /// F‴ = ζ_oo/8 + φ(1 − 3φ(1−φ))(ζ_or − ζ_ro) + (1 − 3φ²)q_or + (1 + 3φ(2−φ))q_ro,
+    /// evaluated in the sum q_or + q_ro (shared with F′) as
+    /// F″ = ζ_oo/4 + φ(1−φ)(ζ_or − ζ_ro) + 2φ(q_or + q_ro) + (q_ro − q_or),
+    /// F‴ = ζ_oo/8 + (φ − 3φ·φ(1−φ))(ζ_or − ζ_ro) + (1 − 3φ·φ)(q_or + q_ro) + 2·3φ q_ro.
     /// Not finite where F′ = 0.
     #[inline(always)]
     fn step(&self) -> f64 {
         let (phi, dz, q_or, q_ro) = (self.s_o * (0.5 / self.sum), self.dz, self.q_or, self.q_ro);
-        let df = 0.5 * self.zeta_oo + phi * dz + q_or + q_ro;
-        let d2f = 0.25 * self.zeta_oo + phi * (1.0 - phi) * dz + (2.0 * phi - 1.0) * q_or + (2.0 * phi + 1.0) * q_ro;
-        let d3f = 0.125 * self.zeta_oo
-            + phi * (1.0 - 3.0 * phi * (1.0 - phi)) * dz
-            + (1.0 - 3.0 * phi * phi) * q_or
-            + (1.0 + 3.0 * phi * (2.0 - phi)) * q_ro;
+        let (qs, phi1, phi3) = (q_or + q_ro, phi * (1.0 - phi), 3.0 * phi);
+        let df = self.slope();
+        let d2f = 0.25 * self.zeta_oo + phi1 * dz + 2.0 * phi * qs + (q_ro - q_or);
+        let d3f = 0.125 * self.zeta_oo + (phi - phi3 * phi1) * dz + (1.0 - phi3 * phi) * qs + 2.0 * phi3 * q_ro;
         let newton = -self.f / df;
         let l2 = newton * d2f / df;
         let l3 = newton * newton * d3f / df;
@@ -581,8 +603,9 @@ impl Binary {
     fn new(p: &Pairs, r: usize) -> Self {
         let k = 2.0 * p.c.b / p.c.d;
         let (m, n, chi, sigma_dm1, eps) = (&p.m[..2], &p.n[..2], &p.chi[..4], &p.sigma_dm1[..4], &p.eps[..4]);
-        // The pair (a, b) is 2a + b: (r, r) = 3r, (r, o) = r + 1, (o, r) = 2 − r, (o, o) = 3o.
-        let o = 1 - r;
+        // The pair (a, b) is 2a + b: (r, r) = 3r, (r, o) = r + 1, (o, r) = 2 − r, (o, o) = 3o; r < 2,
+        // written r & 1 and o = r ^ 1 so that every index is known to be in bounds.
+        let (r, o) = (r & 1, (r & 1) ^ 1);
         let coef = |a: usize, b: usize| {
             let ab = 2 * a + b;
             RateCoef::new(k, sigma_dm1[ab], n[b] * chi[ab], eps[ab])
@@ -611,8 +634,9 @@ impl Binary {
         let (zeta_oo, nu_oo) = (self.zeta_oo * root, self.nu_oo * root);
         let sum = self.s_r + s_o;
         let w = (2.0 * sum).sqrt();
-        let (z_ro, nu_ro, q_ro) = self.ro.terms(w, s_o * self.u_r);
-        let (z_or, nu_or, q_or) = self.or.terms(w, self.s_r / s_o);
+        let (z_ro, wr_ro, q_ro) = self.ro.parts(w, s_o * self.u_r);
+        let (z_or, wr_or, q_or) = self.or.parts(w, self.s_r / s_o);
+        let (nu_ro, nu_or) = (wr_ro + q_ro, wr_or + q_or);
         BinaryRates {
             f: (zeta_oo + z_or) - (self.zeta_rr + z_ro),
             scale: (nu_oo + nu_or).max(self.nu_rr + nu_ro),
@@ -638,6 +662,8 @@ pub struct HcsSolver {
     rates: Rates,
     lu: Lu,
     rhs: Mat,
+    /// For s = 2: F′ of [`BinaryRates::slope`] at the last iterate (T_r = T), for [`Thermal::slope`].
+    slope: f64,
     continuation: Option<Box<Pairs>>,
 }
 
@@ -653,6 +679,7 @@ impl HcsSolver {
             rates: Rates::new(s),
             lu: Lu::new(m),
             rhs: Mat::zeros(m, 1),
+            slope: f64::NAN,
             continuation: None,
         }
     }
@@ -703,6 +730,8 @@ impl HcsSolver {
                 self.hcs.report = report;
                 return Err(Error::NotConverged(report));
             }
+        } else if s == 2 {
+            self.slope = Binary::new(p, p.most_abundant()).eval(1.0).slope();
         }
         self.normalise::<S>(p, th, report);
         Ok(())
@@ -720,49 +749,52 @@ impl HcsSolver {
     /// current derivatives, which are nearly free here). From γ = 1 on the benchmark workload this
     /// takes 2 steps (3 evaluations) where Halley's cubic method took 2.6 (3.6).
     fn newton_binary(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
-        // g_r = 1 on entry (see `solve_sized`, `bracket`, `continuation`); g_o is kept equal to x.
+        // g_r = 1 on entry (see `solve_sized`, `bracket`, `continuation`); g_o = x on exit.
         let o = 1 - r;
         let b = Binary::new(p, r);
         let mut x = self.g[o];
         let mut e = b.eval(x);
         let mut res = e.residual();
         let (mut polish, mut settled) = (false, false);
-        for it in 0..opts.max_iterations {
-            let converged = res <= opts.tolerance;
-            if converged && (res <= 1e-15 || polish || settled) {
-                return (true, it, res);
-            }
-            // Householder's step of order 4 in u_o (the derivatives are nearly free here).
-            let step = e.step();
-            if !step.is_finite() {
-                return (converged, it, res);
-            }
-            let big = step.abs();
-            let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
-            let tries = if converged { 1 } else { 40 };
-            let mut accepted = false;
-            for _ in 0..tries {
-                // u_o + λδ
-                let xt = x * exp_step::<true>(lambda * step);
-                let et = b.eval(xt);
-                let r_new = et.residual();
-                let armijo = r_new * r_new <= (1.0 - 1e-4 * lambda) * (res * res);
-                if armijo || (converged && r_new < res) {
-                    // Predicted next step |δ| r_new/res (linear model).
-                    settled = big * r_new <= SETTLED_STEP * res;
-                    (x, e, res) = (xt, et, r_new);
-                    self.g[o] = x;
-                    accepted = true;
-                    break;
+        let result = 'solve: {
+            for it in 0..opts.max_iterations {
+                let converged = res <= opts.tolerance;
+                if converged && (res <= 1e-15 || polish || settled) {
+                    break 'solve (true, it, res);
                 }
-                lambda *= 0.5;
+                // Householder's step of order 4 in u_o (the derivatives are nearly free here).
+                let step = e.step();
+                if !step.is_finite() {
+                    break 'solve (converged, it, res);
+                }
+                let big = step.abs();
+                let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
+                let tries = if converged { 1 } else { 40 };
+                let mut accepted = false;
+                for _ in 0..tries {
+                    // u_o + λδ
+                    let xt = x * exp_step::<true>(lambda * step);
+                    let et = b.eval(xt);
+                    let r_new = et.residual();
+                    let armijo = r_new * r_new <= (1.0 - 1e-4 * lambda) * (res * res);
+                    if armijo || (converged && r_new < res) {
+                        // Predicted next step |δ| r_new/res (linear model).
+                        settled = big * r_new <= SETTLED_STEP * res;
+                        (x, e, res) = (xt, et, r_new);
+                        accepted = true;
+                        break;
+                    }
+                    lambda *= 0.5;
+                }
+                if !accepted {
+                    break 'solve (converged, it, res);
+                }
+                polish |= converged;
             }
-            if !accepted {
-                return (converged, it, res);
-            }
-            polish |= converged;
-        }
-        (res <= opts.tolerance, opts.max_iterations, res)
+            (res <= opts.tolerance, opts.max_iterations, res)
+        };
+        (self.g[o], self.slope) = (x, e.slope());
+        result
     }
 
     /// Damped Newton from `g` for s > 2 (steps ≤ 2 in u, Armijo backtracking on the scaled residual).
@@ -925,7 +957,9 @@ impl HcsSolver {
         }
         self.g[r] = 1.0;
         self.g[o] = y.exp();
-        let res = b.eval(self.g[o]).residual();
+        let e = b.eval(self.g[o]);
+        self.slope = e.slope();
+        let res = e.residual();
         (res <= opts.tolerance, it, res)
     }
 
@@ -966,7 +1000,7 @@ impl HcsSolver {
     }
 
     /// γ_i = g_i/Σ_j x_j g_j, T_i = γ_i T, the pair variables in `th`, and ζ⁽⁰⁾ (equal to
-    /// [`cooling_rate`]) from the [`CoolingTables`] of `th`.
+    /// [`cooling_rate`]) from the [`CoolingTables`] of `th`; for s = 2 also [`Thermal::slope`].
     fn normalise<const S: usize>(&mut self, p: &Pairs, th: &mut Thermal, report: SolverReport) {
         let s = sized::<S>(p.s);
         let (g, n) = (&self.g[..s], &p.n[..s]);
@@ -979,6 +1013,11 @@ impl HcsSolver {
         th.update_sized::<S>(p, &hcs.t_i);
         hcs.zeta0 = th.cooling.update::<S>(p, &th.w);
         hcs.report = report;
+        if s == 2 {
+            // The rates are homogeneous of degree ½ in the T_i, and so is F′ in ln T_o: the solver's
+            // temperatures T g_k are the solution's times norm.
+            th.slope = self.slope / norm.sqrt();
+        }
     }
 }
 
@@ -1000,9 +1039,10 @@ pub struct HcsDerivatives {
     pub dzeta0: Vec<f64>,
     /// ∂ζ_k/∂ln T_l at the solution.
     jt: Mat,
-    /// ∂ζ_i/∂n_k at the solution.
+    /// ∂ζ_i/∂n_k at the solution (without the two-moment form of ∂χ/∂n; with it the right-hand
+    /// sides are formed without this table, see [`reduced_rhs`]).
     jn: Mat,
-    /// Z_ij = ζ_ij/(n_j χ_ij).
+    /// Z_ij = ζ_ij/(n_j χ_ij); with the two-moment form of ∂χ/∂n, Z_ij χ_ij.
     z: Mat,
     /// V_a,i = Σ_j n_j Z_ij ∂χ_ij/∂X_a, `[a * s + i]`.
     v: Vec<f64>,
@@ -1062,16 +1102,10 @@ impl HcsDerivatives {
                 solution_tables::<S, true>(p, th, Some(f), self);
                 let h = tables.h;
                 let (g0, g1) = (&f.weight[0][..s], &f.weight[1][..s]);
-                let (v0, v1) = (&self.v[..s], &self.v[s..2 * s]);
-                let (z, chi, jn) = (&self.z.as_slice()[..s * s], &p.chi[..s * s], &mut self.jn.as_mut_slice()[..s * s]);
-                // ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_a V_a,i w_a,k, and Σ_ij q_ij ∂χ_ij/∂n_k = Σ_a H_a w_a,k.
-                for i in 0..s {
-                    let range = i * s..(i + 1) * s;
-                    let (z_i, chi_i, jn_i) = (&z[range.clone()], &chi[range.clone()], &mut jn[range]);
-                    for k in 0..s {
-                        jn_i[k] = z_i[k] * chi_i[k] + (v0[i] * g0[k] + v1[i] * g1[k]);
-                    }
-                }
+                // ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_a V_a,i w_a,k (`z` holds Z_ik χ_ik), straight into the
+                // right-hand sides; and Σ_ij q_ij ∂χ_ij/∂n_k = Σ_a H_a w_a,k.
+                let rhs = (self.rhs.as_mut_slice(), self.rhs_last.as_mut_slice());
+                reduced_rhs::<S, true>(s, r, self.z.as_slice(), (&self.v, g0, g1), rhs);
                 for (t, (a, b)) in self.dzeta0[..s].iter_mut().zip(g0.iter().zip(g1)) {
                     *t += h[0] * a + h[1] * b;
                 }
@@ -1079,6 +1113,8 @@ impl HcsDerivatives {
             None => {
                 solution_tables::<S, false>(p, th, None, self);
                 density_jacobians::<S>(p, &self.z, &tables.q, &mut self.v, &mut self.jn, &mut self.dzeta0);
+                let rhs = (self.rhs.as_mut_slice(), self.rhs_last.as_mut_slice());
+                reduced_rhs::<S, false>(s, r, self.jn.as_slice(), (&[], &[], &[]), rhs);
             }
         }
         self.solve_reduced::<S>(p, th, r)?;
@@ -1086,14 +1122,14 @@ impl HcsDerivatives {
         Ok(())
     }
 
-    /// The reduced system of [`HcsDerivatives::update`] and ∂T_l/∂n_j = T_l (a_j + v_lj) into `dt`.
+    /// The reduced system of [`HcsDerivatives::update`] (its right-hand sides in `rhs`, `rhs_last`,
+    /// see [`reduced_rhs`]) and ∂T_l/∂n_j = T_l (a_j + v_lj) into `dt`.
     fn solve_reduced<const S: usize>(&mut self, p: &Pairs, th: &Thermal, r: usize) -> Result<(), Error> {
         const SYSTEM: &str = "HCS density derivatives";
         let s = sized::<S>(p.s);
         let m = s - 1;
         let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
-        let (jt, jn) = (&self.jt.as_slice()[..s * s], &self.jn.as_slice()[..s * s]);
-        let (jt_r, jn_r) = (&jt[r * s..(r + 1) * s], &jn[r * s..(r + 1) * s]);
+        let jt = &self.jt.as_slice()[..s * s];
         let dt = &mut self.dt.as_mut_slice()[..s * s];
         // Σ_l n_l T_l, and T − T_j in row r of dt (which becomes a_j, then T_r a_j).
         let nt: f64 = n.iter().zip(t_i).map(|(a, b)| a * b).sum();
@@ -1102,29 +1138,21 @@ impl HcsDerivatives {
         }
         // s = 1: no equation besides Σ_l n_l T_l = nT.
         if m == 1 {
-            // s = 2: M is a scalar, v_oj = −(∂ζ_o/∂n_j − ∂ζ_r/∂n_j)/M.
+            // s = 2: M is a scalar (the solver's [`Thermal::slope`]), v_oj = −(∂ζ_o/∂n_j − ∂ζ_r/∂n_j)/M.
             let o = 1 - r;
-            let a = jt[o * s + o] - jt_r[o];
+            let a = th.slope;
             if a == 0.0 || !a.is_finite() {
                 return Err(Error::Singular { system: SYSTEM });
             }
             let (inv, c) = (1.0 / a, n[o] * t_i[o]);
+            let rhs = [self.rhs.as_slice()[0], self.rhs_last.as_slice()[0]];
             for j in 0..s {
-                let v = (jn_r[j] - jn[o * s + j]) * inv;
+                let v = rhs[j] * inv;
                 dt[o * s + j] = v;
                 dt[r * s + j] -= c * v;
             }
         } else if m > 1 {
             reduced_matrix::<S>(s, jt, r, self.lu.matrix().as_mut_slice());
-            let (rhs, last) = (&mut self.rhs.as_mut_slice()[..m * m], &mut self.rhs_last.as_mut_slice()[..m]);
-            for a in 0..m {
-                let k = if a < r { a } else { a + 1 };
-                let jn_k = &jn[k * s..(k + 1) * s];
-                for ((x, y), z) in rhs[a * m..(a + 1) * m].iter_mut().zip(jn_r).zip(jn_k) {
-                    *x = y - z;
-                }
-                last[a] = jn_r[m] - jn_k[m];
-            }
             self.lu.factor_reduced::<S>(SYSTEM)?;
             self.lu.solve_reduced::<S>(&mut self.rhs, SYSTEM)?;
             self.lu.solve_reduced::<S>(&mut self.rhs_last, SYSTEM)?;
@@ -1168,9 +1196,45 @@ impl HcsDerivatives {
     }
 }
 
+/// The right-hand sides of the reduced system of [`HcsDerivatives::update`],
+/// d_kj = ∂ζ_r/∂n_j − ∂ζ_k/∂n_j for the rows k ≠ r (row a: k = a, shifted past r): the columns
+/// j < s − 1 into the (s − 1) × (s − 1) first part of `out`, the column s − 1 into its second.
+/// Without `RANK2`, `base` is the s × s table ∂ζ_i/∂n_j; with it, `base` holds Z_ij χ_ij and
+/// ∂ζ_i/∂n_j = Z_ij χ_ij + Σ_a V_a,i w_a,j (the two-moment form, `rank2` = (V, w_0, w_1)), so that
+/// d_kj = (Z_rj χ_rj − Z_kj χ_kj) + Σ_a (V_a,r − V_a,k) w_a,j without the s × s table.
+#[inline(always)]
+fn reduced_rhs<const S: usize, const RANK2: bool>(
+    s: usize,
+    r: usize,
+    base: &[f64],
+    rank2: (&[f64], &[f64], &[f64]),
+    out: (&mut [f64], &mut [f64]),
+) {
+    let s = sized::<S>(s);
+    let m = s - 1;
+    let (base, (rhs, last)) = (&base[..s * s], (&mut out.0[..m * m], &mut out.1[..m]));
+    let base_r = &base[r * s..(r + 1) * s];
+    for a in 0..m {
+        let k = a + usize::from(a >= r);
+        let base_k = &base[k * s..(k + 1) * s];
+        let row = &mut rhs[a * m..(a + 1) * m];
+        let (v, g0, g1) = if RANK2 { (&rank2.0[..2 * s], &rank2.1[..s], &rank2.2[..s]) } else { rank2 };
+        let dv = if RANK2 { (v[r] - v[k], v[s + r] - v[s + k]) } else { (0.0, 0.0) };
+        for j in 0..s {
+            let mut x = base_r[j] - base_k[j];
+            if RANK2 {
+                x += dv.0 * g0[j] + dv.1 * g1[j];
+            }
+            if j < m { row[j] = x } else { last[a] = x }
+        }
+    }
+}
+
 /// The pair tables at the solution (`th`) for [`HcsDerivatives::update`], over ordered pairs:
-/// Z_ij = (2B/d) σ_ij^(d−1) ε_ij w_ij [2 − ε_ij(1 + t_ij)] = ζ_ij/(n_j χ_ij) into `z` and the Jacobian
-/// ∂ζ_k/∂ln T_l into `jt` (as in [`rates_kernel`]), with `FACT` (the two-moment form
+/// Z_ij = (2B/d) σ_ij^(d−1) ε_ij w_ij [2 − ε_ij(1 + t_ij)] = ζ_ij/(n_j χ_ij) (with `FACT`, Z_ij χ_ij) into
+/// `z` and, for s > 2, the
+/// Jacobian ∂ζ_k/∂ln T_l into `jt` (as in [`rates_kernel`]; for s = 2 the one entry of the Newton matrix
+/// is [`Thermal::slope`]), with `FACT` (the two-moment form
 /// ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k of `f`) also V_a,i = Σ_j n_j Z_ij F_a,ij into `v`. The tables of
 /// ∂ζ⁽⁰⁾/∂n_k are the solver's [`CoolingTables`].
 #[inline(always)]
@@ -1181,6 +1245,8 @@ fn solution_tables<const S: usize, const FACT: bool>(
     d: &mut HcsDerivatives,
 ) {
     let s = sized::<S>(p.s);
+    // For s = 2 the Newton matrix is the solver's (Thermal::slope).
+    let jac = s > 2;
     let k = 2.0 * p.c.b / p.c.d;
     let (n, s_i, chi) = (&p.n[..s], &th.s_i[..s], &p.chi[..s * s]);
     let (sigma_dm1, eps, w, t) = (&p.sigma_dm1[..s * s], &p.eps[..s * s], &th.w[..s * s], &th.t[..s * s]);
@@ -1196,26 +1262,33 @@ fn solution_tables<const S: usize, const FACT: bool>(
         let (w_i, t_i, e_i, sd_i, chi_i) =
             (&w[range.clone()], &t[range.clone()], &eps[range.clone()], &sigma_dm1[range.clone()], &chi[range.clone()]);
         let (z_i, jt_i) = (&mut z[range.clone()], &mut jt[range.clone()]);
-        let (mut d_ii, mut v0, mut v1) = (0.0, 0.0, 0.0);
+        // The diagonal term σ_i Σ_j a_ij + Σ_j wQt_ij as in `rates_rows`.
+        let (mut a_i, mut q_i, mut v0, mut v1) = (0.0, 0.0, 0.0, 0.0);
         for j in 0..s {
             let (w, e, sj) = (w_i[j], e_i[j], s_i[j]);
             // c0 w with c0 = (2B/d) σ^(d−1) ε, and the parts of ∂ζ_ij/∂ln T of rates_kernel.
             let c0w = k * sd_i[j] * e * w;
             let et = e * t_i[j];
             let zz = c0w * (2.0 - e - et);
-            z_i[j] = zz;
+            // Z_ij, or with the two-moment form Z_ij χ_ij (see `reduced_rhs`).
+            z_i[j] = if FACT { zz * chi_i[j] } else { zz };
             let nchi = n[j] * chi_i[j];
             let (zeta, wqt) = (nchi * zz, nchi * c0w * et);
             let a = zeta * (0.5 / (si + sj));
-            d_ii += a * si + wqt;
-            jt_i[j] = a * sj - wqt;
+            a_i += a;
+            q_i += wqt;
+            if jac {
+                jt_i[j] = a * sj - wqt;
+            }
             if FACT {
                 let nz = n[j] * zz;
                 v0 += nz * f0[i * s + j];
                 v1 += nz * f1[i * s + j];
             }
         }
-        jt_i[i] += d_ii;
+        if jac {
+            jt_i[i] += si * a_i + q_i;
+        }
         if FACT {
             v[i] = v0;
             v[s + i] = v1;
