@@ -1046,11 +1046,9 @@ pub struct HcsDerivatives {
     z: Mat,
     /// V_a,i = Σ_j n_j Z_ij ∂χ_ij/∂X_a, `[a * s + i]`.
     v: Vec<f64>,
-    /// The right-hand sides of the reduced system for j < s − 1 ((s − 1) × (s − 1)) and for
-    /// j = s − 1 ((s − 1) × 1, so that both solves run with sizes known at compile time), then its
-    /// solution v_lj.
+    /// The right-hand sides of the reduced system ((s − 1) × s, one column per j; for s ≤ 5 the
+    /// LU kernels know both sizes at compile time), then its solution v_lj.
     rhs: Mat,
-    rhs_last: Mat,
     lu: Lu,
 }
 
@@ -1065,8 +1063,7 @@ impl HcsDerivatives {
             jn: Mat::zeros(s, s),
             z: Mat::zeros(s, s),
             v: vec![0.0; 2 * s],
-            rhs: Mat::zeros(m, m),
-            rhs_last: Mat::zeros(m, 1),
+            rhs: Mat::zeros(m, s),
             lu: Lu::new(m),
         }
     }
@@ -1104,8 +1101,7 @@ impl HcsDerivatives {
                 let (g0, g1) = (&f.weight[0][..s], &f.weight[1][..s]);
                 // ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_a V_a,i w_a,k (`z` holds Z_ik χ_ik), straight into the
                 // right-hand sides; and Σ_ij q_ij ∂χ_ij/∂n_k = Σ_a H_a w_a,k.
-                let rhs = (self.rhs.as_mut_slice(), self.rhs_last.as_mut_slice());
-                reduced_rhs::<S, true>(s, r, self.z.as_slice(), (&self.v, g0, g1), rhs);
+                reduced_rhs::<S, true>(s, r, self.z.as_slice(), (&self.v, g0, g1), self.rhs.as_mut_slice());
                 for (t, (a, b)) in self.dzeta0[..s].iter_mut().zip(g0.iter().zip(g1)) {
                     *t += h[0] * a + h[1] * b;
                 }
@@ -1113,8 +1109,7 @@ impl HcsDerivatives {
             None => {
                 solution_tables::<S, false>(p, th, None, self);
                 density_jacobians::<S>(p, &self.z, &tables.q, &mut self.v, &mut self.jn, &mut self.dzeta0);
-                let rhs = (self.rhs.as_mut_slice(), self.rhs_last.as_mut_slice());
-                reduced_rhs::<S, false>(s, r, self.jn.as_slice(), (&[], &[], &[]), rhs);
+                reduced_rhs::<S, false>(s, r, self.jn.as_slice(), (&[], &[], &[]), self.rhs.as_mut_slice());
             }
         }
         self.solve_reduced::<S>(p, th, r)?;
@@ -1122,7 +1117,7 @@ impl HcsDerivatives {
         Ok(())
     }
 
-    /// The reduced system of [`HcsDerivatives::update`] (its right-hand sides in `rhs`, `rhs_last`,
+    /// The reduced system of [`HcsDerivatives::update`] (its right-hand sides in `rhs`,
     /// see [`reduced_rhs`]) and ∂T_l/∂n_j = T_l (a_j + v_lj) into `dt`.
     fn solve_reduced<const S: usize>(&mut self, p: &Pairs, th: &Thermal, r: usize) -> Result<(), Error> {
         const SYSTEM: &str = "HCS density derivatives";
@@ -1145,7 +1140,7 @@ impl HcsDerivatives {
                 return Err(Error::Singular { system: SYSTEM });
             }
             let (inv, c) = (1.0 / a, n[o] * t_i[o]);
-            let rhs = [self.rhs.as_slice()[0], self.rhs_last.as_slice()[0]];
+            let rhs = [self.rhs.as_slice()[0], self.rhs.as_slice()[1]];
             for j in 0..s {
                 let v = rhs[j] * inv;
                 dt[o * s + j] = v;
@@ -1154,9 +1149,8 @@ impl HcsDerivatives {
         } else if m > 1 {
             reduced_matrix::<S>(s, jt, r, self.lu.matrix().as_mut_slice());
             self.lu.factor_reduced::<S>(SYSTEM)?;
-            self.lu.solve_reduced::<S>(&mut self.rhs, SYSTEM)?;
-            self.lu.solve_reduced::<S>(&mut self.rhs_last, SYSTEM)?;
-            let (v, last) = (&self.rhs.as_slice()[..m * m], &self.rhs_last.as_slice()[..m]);
+            self.lu.substitute_reduced::<S>(&mut self.rhs);
+            let v = &self.rhs.as_slice()[..m * s];
             // v_lj into the rows l ≠ r of dt, and the sum over l of a_j.
             let (before, rest) = dt.split_at_mut(r * s);
             let (acc, after) = rest.split_at_mut(s);
@@ -1164,8 +1158,7 @@ impl HcsDerivatives {
                 let l = if a < r { a } else { a + 1 };
                 let dt_l =
                     if l < r { &mut before[l * s..(l + 1) * s] } else { &mut after[(l - r - 1) * s..(l - r) * s] };
-                dt_l[..m].copy_from_slice(&v[a * m..(a + 1) * m]);
-                dt_l[m] = last[a];
+                dt_l.copy_from_slice(&v[a * s..(a + 1) * s]);
                 let c = n[l] * t_i[l];
                 for (x, y) in acc.iter_mut().zip(dt_l.iter()) {
                     *x -= c * y;
@@ -1197,8 +1190,8 @@ impl HcsDerivatives {
 }
 
 /// The right-hand sides of the reduced system of [`HcsDerivatives::update`],
-/// d_kj = ∂ζ_r/∂n_j − ∂ζ_k/∂n_j for the rows k ≠ r (row a: k = a, shifted past r): the columns
-/// j < s − 1 into the (s − 1) × (s − 1) first part of `out`, the column s − 1 into its second.
+/// d_kj = ∂ζ_r/∂n_j − ∂ζ_k/∂n_j for the rows k ≠ r (row a: k = a, shifted past r) into the
+/// (s − 1) × s `out`.
 /// Without `RANK2`, `base` is the s × s table ∂ζ_i/∂n_j; with it, `base` holds Z_ij χ_ij and
 /// ∂ζ_i/∂n_j = Z_ij χ_ij + Σ_a V_a,i w_a,j (the two-moment form, `rank2` = (V, w_0, w_1)), so that
 /// d_kj = (Z_rj χ_rj − Z_kj χ_kj) + Σ_a (V_a,r − V_a,k) w_a,j without the s × s table.
@@ -1208,16 +1201,16 @@ fn reduced_rhs<const S: usize, const RANK2: bool>(
     r: usize,
     base: &[f64],
     rank2: (&[f64], &[f64], &[f64]),
-    out: (&mut [f64], &mut [f64]),
+    out: &mut [f64],
 ) {
     let s = sized::<S>(s);
     let m = s - 1;
-    let (base, (rhs, last)) = (&base[..s * s], (&mut out.0[..m * m], &mut out.1[..m]));
+    let (base, rhs) = (&base[..s * s], &mut out[..m * s]);
     let base_r = &base[r * s..(r + 1) * s];
     for a in 0..m {
         let k = a + usize::from(a >= r);
         let base_k = &base[k * s..(k + 1) * s];
-        let row = &mut rhs[a * m..(a + 1) * m];
+        let row = &mut rhs[a * s..(a + 1) * s];
         let (v, g0, g1) = if RANK2 { (&rank2.0[..2 * s], &rank2.1[..s], &rank2.2[..s]) } else { rank2 };
         let dv = if RANK2 { (v[r] - v[k], v[s + r] - v[s + k]) } else { (0.0, 0.0) };
         for j in 0..s {
@@ -1225,7 +1218,7 @@ fn reduced_rhs<const S: usize, const RANK2: bool>(
             if RANK2 {
                 x += dv.0 * g0[j] + dv.1 * g1[j];
             }
-            if j < m { row[j] = x } else { last[a] = x }
+            row[j] = x;
         }
     }
 }

@@ -431,7 +431,7 @@ impl Lu {
     }
 
     /// [`Lu::substitute`] for n = N (0: any) and the common column counts at compile time: 1, n, and
-    /// n + 1 (the s columns of a reduced (s−1) × (s−1) system of an s-species mixture, s ≤ 5).
+    /// n + 1 (the s columns of a reduced (s−1) × (s−1) system of an s-species mixture, s ≤ 12).
     #[inline(always)]
     fn solve_columns<const N: usize>(&self, b: &mut Mat) {
         match b.cols {
@@ -442,6 +442,13 @@ impl Lu {
                 2 => self.solve_sized::<2, 3>(b),
                 3 => self.solve_sized::<3, 4>(b),
                 4 => self.solve_sized::<4, 5>(b),
+                5 => self.solve_sized::<5, 6>(b),
+                6 => self.solve_sized::<6, 7>(b),
+                7 => self.solve_sized::<7, 8>(b),
+                8 => self.solve_sized::<8, 9>(b),
+                9 => self.solve_sized::<9, 10>(b),
+                10 => self.solve_sized::<10, 11>(b),
+                11 => self.solve_sized::<11, 12>(b),
                 _ => self.solve_sized::<N, 0>(b),
             },
             _ => self.solve_sized::<N, 0>(b),
