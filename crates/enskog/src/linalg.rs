@@ -196,17 +196,22 @@ impl IndexMut<(usize, usize)> for Mat {
 }
 
 /// Whether every value is finite (x − x is 0 for finite x and NaN otherwise; no early exit, so the
-/// loop has no branch per value; for long slices, such as a batch record, four independent sums,
+/// loop has no branch per value; for long slices, such as a batch record, eight independent sums,
 /// which the compiler packs in pairs).
 #[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
 pub(crate) fn all_finite(values: &[f64]) -> bool {
     if values.len() < 16 {
         return values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0;
     }
-    let chunks = values.chunks_exact(4);
+    let chunks = values.chunks_exact(8);
     let tail = chunks.remainder().iter().fold(0.0, |acc, &x| acc + (x - x));
-    let acc = chunks.fold([0.0; 4], |acc, c| std::array::from_fn(|k| acc[k] + (c[k] - c[k])));
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail == 0.0
+    let mut acc = [0.0; 8];
+    for c in chunks {
+        for k in 0..8 {
+            acc[k] += c[k] - c[k];
+        }
+    }
+    acc.iter().sum::<f64>() + tail == 0.0
 }
 
 /// `$body` for `$k` = 0, 1, …, N − 1 with each `$k` a literal (N ≤ 12, a compile-time size), so that
