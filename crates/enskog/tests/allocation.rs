@@ -5,14 +5,24 @@ mod common;
 use common::{batch, run};
 use enskog::{SolverOptions, Workspace};
 use std::alloc::{GlobalAlloc, Layout as AllocLayout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
+/// Allocations counted per thread: the test harness's own threads (e.g. its "running for over 60
+/// seconds" notice on a loaded machine) must not count against the state loop on this thread.
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// Allocations made so far by the calling thread.
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: AllocLayout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // `try_with`: a thread being torn down has no counter left, and its allocations are not ours.
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: AllocLayout) {
@@ -32,17 +42,17 @@ fn no_allocation_per_state() {
         |k: usize| -> Vec<f64> { (0..3).map(|i| mix.number_density_from_volume_fraction(i, phi[3 * k + i])).collect() };
     let densities: Vec<Vec<f64>> = (0..400).map(n_of).collect();
     ws.evaluate(&densities[0], t[0], &SolverOptions::default(), None).unwrap();
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for k in 1..400 {
         ws.evaluate(&densities[k], t[k], &SolverOptions::default(), None).unwrap();
     }
-    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0, "Workspace::evaluate allocated");
+    assert_eq!(allocations() - before, 0, "Workspace::evaluate allocated");
     // The batch path: allocations do not grow with the number of states (a worker pool and one
     // workspace per rayon job are set up per call).
     let count = |n: usize| {
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = allocations();
         run(&mix, &phi[..3 * n], &t[..n], 1);
-        ALLOCATIONS.load(Ordering::Relaxed) - before
+        allocations() - before
     };
     let (small, large) = (count(40), count(400));
     assert!(large <= small + 8, "allocations grew with N: {small} for 40 states, {large} for 400");
