@@ -428,25 +428,47 @@ fn add_products<const S: usize, const K: usize>(s: usize, terms: [(&[f64], &[f64
     }
 }
 
-/// [`add_products`] for s = N: each row of the output accumulates in registers over the rows of
-/// the B_k.
+/// [`add_products`] for s = N: each output row accumulates in registers over the rows of the B_k;
+/// for even N the rows are taken two at a time, each row of a B_k loaded once for both (for odd N
+/// the pairing measured slower, from register pressure). Every entry sums its terms in the same
+/// order either way.
 #[inline(always)]
 fn products_sized<const N: usize, const K: usize>(terms: [(&[f64], &[f64]); K], out: &mut [f64]) {
     let out = &mut out[..N * N];
     let a: [&[f64]; K] = terms.map(|t| &t.0[..N * N]);
     let b: [&[f64]; K] = terms.map(|t| &t.1[..N * N]);
-    for (i, row) in out.chunks_exact_mut(N).enumerate() {
-        let mut acc = [0.0; N];
-        acc.copy_from_slice(row);
+    if N % 2 == 1 {
+        for (i, row) in out.chunks_exact_mut(N).enumerate() {
+            let mut acc = [0.0; N];
+            acc.copy_from_slice(row);
+            for l in 0..N {
+                for k in 0..K {
+                    let (c, b_l) = (a[k][i * N + l], &b[k][l * N..][..N]);
+                    for j in 0..N {
+                        acc[j] += c * b_l[j];
+                    }
+                }
+            }
+            row.copy_from_slice(&acc);
+        }
+        return;
+    }
+    for (p, rows) in out.chunks_exact_mut(2 * N).enumerate() {
+        let (i, (r0, r1)) = (2 * p, rows.split_at_mut(N));
+        let (mut acc0, mut acc1) = ([0.0; N], [0.0; N]);
+        acc0.copy_from_slice(r0);
+        acc1.copy_from_slice(r1);
         for l in 0..N {
             for k in 0..K {
-                let (c, b_l) = (a[k][i * N + l], &b[k][l * N..][..N]);
+                let (c0, c1, b_l) = (a[k][i * N + l], a[k][(i + 1) * N + l], &b[k][l * N..][..N]);
                 for j in 0..N {
-                    acc[j] += c * b_l[j];
+                    acc0[j] += c0 * b_l[j];
+                    acc1[j] += c1 * b_l[j];
                 }
             }
         }
-        row.copy_from_slice(&acc);
+        r0.copy_from_slice(&acc0);
+        r1.copy_from_slice(&acc1);
     }
 }
 
