@@ -220,9 +220,13 @@ impl Workspace {
         let (t, n) = (p.temperature, p.n_total());
         let scales = self.scales(mixture);
         let (m, h, hcs) = (&self.mass, &self.heat, &self.hcs.hcs);
-        let column = |x: &crate::linalg::Mat, f: f64| -> Vec<f64> { (0..x.rows()).map(|i| x[(i, 0)] * f).collect() };
+        // Vectors and matrices as reported, an exact zero as +0 (x + 0 turns −0 into +0 and leaves
+        // every other value as it is; the sign of a zero, e.g. of a tracer's coefficients, is not
+        // physical), as in `Mat::to_rows`.
+        let column =
+            |x: &crate::linalg::Mat, f: f64| -> Vec<f64> { (0..x.rows()).map(|i| x[(i, 0)] * f + 0.0).collect() };
         let sum_rows = |a: &crate::linalg::Mat, b: &crate::linalg::Mat, f: f64| -> Vec<Vec<f64>> {
-            (0..a.rows()).map(|i| (0..a.cols()).map(|j| (a[(i, j)] + b[(i, j)]) * f).collect()).collect()
+            (0..a.rows()).map(|i| (0..a.cols()).map(|j| (a[(i, j)] + b[(i, j)]) * f + 0.0).collect()).collect()
         };
         let volume_fraction: Vec<f64> = (0..p.s).map(|i| mixture.volume_fraction(i, p.n[i])).collect();
         let total_volume_fraction: f64 = volume_fraction.iter().sum();

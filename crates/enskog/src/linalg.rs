@@ -174,9 +174,10 @@ impl Mat {
         self.data.iter().sum()
     }
 
-    /// The matrix as a list of rows times `factor`.
+    /// The matrix as a list of rows times `factor`, an exact zero as +0 (x + 0 turns −0 into +0 and
+    /// leaves every other value as it is).
     pub fn to_rows(&self, factor: f64) -> Vec<Vec<f64>> {
-        (0..self.rows).map(|i| self.row(i).iter().map(|x| x * factor).collect()).collect()
+        (0..self.rows).map(|i| self.row(i).iter().map(|x| x * factor + 0.0).collect()).collect()
     }
 }
 
