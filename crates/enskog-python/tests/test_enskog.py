@@ -257,7 +257,12 @@ def test_gil_is_released_during_a_batch():
         [[0.9, 0.8, 0.7], [0.8, 0.8, 0.7], [0.7, 0.7, 0.6]],
     )
     rng = np.random.default_rng(5)
-    n = 120_000  # about 1 s on one thread
+    # A batch of about 0.5 s on one thread, sized from a timed probe (the closure's speed changes).
+    probe = rng.uniform(0.0, 0.12, size=(20_000, 3))
+    t0 = time.perf_counter()
+    enskog.evaluate_batch(mix, volume_fraction=probe, temperature=1.0, threads=1)
+    rate = len(probe) / (time.perf_counter() - t0)
+    n = int(min(max(0.5 * rate, 20_000), 2_000_000))
     phi = rng.uniform(0.0, 0.12, size=(n, 3))
     window = {}
 
