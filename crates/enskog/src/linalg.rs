@@ -104,6 +104,31 @@ macro_rules! with_lu_size {
     };
 }
 
+/// `$body` with `$K` a `const usize` equal to S − 1 for the compile-time species counts S = 3, 4, 5
+/// of [`with_size!`] (the (S − 1) × (S − 1) reduced systems), and 0 (any size) otherwise.
+macro_rules! with_reduced_size {
+    ($S:ident, $K:ident => $body:expr) => {
+        match $S {
+            3 => {
+                const $K: usize = 2;
+                $body
+            }
+            4 => {
+                const $K: usize = 3;
+                $body
+            }
+            5 => {
+                const $K: usize = 4;
+                $body
+            }
+            _ => {
+                const $K: usize = 0;
+                $body
+            }
+        }
+    };
+}
+
 /// The loop bound of a size-specialised kernel: `S` when it is a compile-time size, else the
 /// run-time `s` (see [`with_size!`]).
 #[inline(always)]
@@ -379,8 +404,13 @@ impl Lu {
     #[inline(always)]
     pub fn solve<const N: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
         self.substitute::<N>(b);
-        let n = sized::<N>(self.a.rows);
-        if all_finite(&b.data[..n * b.cols]) { Ok(()) } else { Err(Error::Singular { system }) }
+        self.check_solution(b, system)
+    }
+
+    /// The finiteness check of [`Lu::solve`] on the solution in `b`.
+    #[inline(always)]
+    fn check_solution(&self, b: &Mat, system: &'static str) -> Result<(), Error> {
+        if all_finite(&b.data[..self.a.rows * b.cols]) { Ok(()) } else { Err(Error::Singular { system }) }
     }
 
     /// [`Lu::solve`] without the finiteness check of the result, for callers that check what they
@@ -406,34 +436,26 @@ impl Lu {
     /// [`with_size!`], 0: any), the size passed on at compile time.
     #[inline(always)]
     pub fn factor_reduced<const S: usize>(&mut self, system: &'static str) -> Result<(), Error> {
-        match S {
-            3 => self.factor::<2>(system),
-            4 => self.factor::<3>(system),
-            5 => self.factor::<4>(system),
-            _ => self.factor::<0>(system),
-        }
+        with_reduced_size!(S, K => self.factor::<K>(system))
+    }
+
+    /// [`Lu::load_shifted`] for the (S − 1) × (S − 1) systems, as [`Lu::factor_reduced`].
+    #[inline(always)]
+    pub fn load_shifted_reduced<const S: usize>(&mut self, m: &Mat, shift: f64) {
+        with_reduced_size!(S, K => self.load_shifted::<K>(m, shift))
     }
 
     /// [`Lu::solve`] for the (S − 1) × (S − 1) systems, as [`Lu::factor_reduced`].
     #[inline(always)]
     pub fn solve_reduced<const S: usize>(&self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
-        match S {
-            3 => self.solve::<2>(b, system),
-            4 => self.solve::<3>(b, system),
-            5 => self.solve::<4>(b, system),
-            _ => self.solve::<0>(b, system),
-        }
+        self.substitute_reduced::<S>(b);
+        self.check_solution(b, system)
     }
 
     /// [`Lu::substitute`] for the (S − 1) × (S − 1) systems, as [`Lu::factor_reduced`].
     #[inline(always)]
     pub fn substitute_reduced<const S: usize>(&self, b: &mut Mat) {
-        match S {
-            3 => self.substitute::<2>(b),
-            4 => self.substitute::<3>(b),
-            5 => self.substitute::<4>(b),
-            _ => self.substitute::<0>(b),
-        }
+        with_reduced_size!(S, K => self.substitute::<K>(b))
     }
 
     /// [`Lu::substitute`] for n = N (0: any) and the common column counts at compile time: 1, n, and

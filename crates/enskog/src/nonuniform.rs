@@ -461,6 +461,30 @@ mod tests {
     use crate::dimension::Dimension;
     use crate::mixture::{Mixture, Restitution, Species};
 
+    /// Diameters and density proportions of the test states (the first s of each are used).
+    const SIGMA_ALL: [f64; 8] = [1.0, 1.7, 2.3, 0.8, 1.2, 3.1, 0.6, 1.05];
+    const X_ALL: [f64; 8] = [0.05, 0.03, 0.01, 0.08, 0.02, 0.004, 0.1, 0.3];
+
+    /// The pair tables of species with diameters `sigma` and masses σ², α = 0.9.
+    fn test_pairs(d: Dimension, sigma: &[f64]) -> crate::pair::Pairs {
+        let species = sigma.iter().map(|&x| Species { name: "A".into(), mass: x * x, diameter: x }).collect();
+        let mix = Mixture::new(d, species, &Restitution::Uniform(0.9), None).unwrap();
+        crate::pair::Pairs::for_mixture(&mix)
+    }
+
+    /// Number densities in the proportions of [`X_ALL`] at total volume fraction `phi`, with the
+    /// middle species emptied when `empty` (and s > 1).
+    fn test_densities(d: Dimension, sigma: &[f64], phi: f64, empty: bool) -> Vec<f64> {
+        let s = sigma.len();
+        let di = d.get() as i32;
+        let phi0: f64 = d.ball_volume_factor() * X_ALL[..s].iter().zip(sigma).map(|(x, y)| x * y.powi(di)).sum::<f64>();
+        let mut n: Vec<f64> = X_ALL[..s].iter().map(|x| x * phi / phi0).collect();
+        if empty && s > 1 {
+            n[s / 2] = 0.0;
+        }
+        n
+    }
+
     /// The gauge-free part of the solution, a_i^(j) − a_l^(j), at `[(j*s + i)*s + l]`.
     fn differences(nu: &Nonuniform) -> Vec<f64> {
         let s = nu.s;
@@ -483,25 +507,13 @@ mod tests {
     /// φ = 1e-4), hence the tolerance.
     #[test]
     fn low_rank_route_matches_factorised_laplacian() {
-        let sigma_all = [1.0, 1.7, 2.3, 0.8, 1.2, 3.1, 0.6, 1.05];
-        let x_all = [0.05, 0.03, 0.01, 0.08, 0.02, 0.004, 0.1, 0.3];
         for d in [Dimension::Two, Dimension::Three] {
             for s in 2..=8 {
                 for spread in [1.0, 1e-3, 0.0] {
-                    let sigma: Vec<f64> = sigma_all[..s].iter().map(|x| 1.0 + spread * (x - 1.0)).collect();
-                    let species =
-                        sigma.iter().map(|&x| Species { name: "A".into(), mass: x * x, diameter: x }).collect();
-                    let mix = Mixture::new(d, species, &Restitution::Uniform(0.9), None).unwrap();
-                    let mut p = crate::pair::Pairs::for_mixture(&mix);
-                    let c = d.ball_volume_factor();
-                    let di = d.get() as i32;
-                    let phi0: f64 = c * x_all[..s].iter().zip(&sigma).map(|(x, y)| x * y.powi(di)).sum::<f64>();
+                    let sigma: Vec<f64> = SIGMA_ALL[..s].iter().map(|x| 1.0 + spread * (x - 1.0)).collect();
+                    let mut p = test_pairs(d, &sigma);
                     for (phi, zero) in [(1e-4, false), (0.05, false), (0.3, true), (0.6, false)] {
-                        let mut n: Vec<f64> = x_all[..s].iter().map(|x| x * phi / phi0).collect();
-                        if zero {
-                            n[s / 2] = 0.0;
-                        }
-                        p.update(&n, 1.0);
+                        p.update(&test_densities(d, &sigma, phi, zero), 1.0);
                         // The monomial form of R̃_ij against the per-pair formula of spec §10.2, on the
                         // scale of the terms that cancel in it (R̃ = O(φ²) as φ → 0).
                         let (_, q) = source_coefficients::<0>(&p);
@@ -552,22 +564,12 @@ mod tests {
     /// states and a species of zero density.
     #[test]
     fn factored_gradient_sums_match_the_table() {
-        let sigma_all = [1.0, 1.7, 2.3, 0.8, 1.2, 3.1, 0.6, 1.05];
-        let x_all = [0.05, 0.03, 0.01, 0.08, 0.02, 0.004, 0.1, 0.3];
         for d in [Dimension::Two, Dimension::Three] {
             for s in 1..=8 {
-                let sigma = &sigma_all[..s];
-                let species = sigma.iter().map(|&x| Species { name: "A".into(), mass: x * x, diameter: x }).collect();
-                let mix = Mixture::new(d, species, &Restitution::Uniform(0.9), None).unwrap();
-                let mut p = crate::pair::Pairs::for_mixture(&mix);
-                let c = d.ball_volume_factor();
-                let di = d.get() as i32;
-                let phi0: f64 = c * x_all[..s].iter().zip(sigma).map(|(x, y)| x * y.powi(di)).sum::<f64>();
+                let sigma = &SIGMA_ALL[..s];
+                let mut p = test_pairs(d, sigma);
                 for (phi, zero) in [(1e-3, false), (0.3, true), (0.6, false)] {
-                    let mut n: Vec<f64> = x_all[..s].iter().map(|x| x * phi / phi0).collect();
-                    if zero && s > 1 {
-                        n[s / 2] = 0.0;
-                    }
+                    let n = test_densities(d, sigma, phi, zero);
                     p.update(&n, 1.0);
                     let mut fast = Nonuniform::new(s);
                     fast.update(&p).unwrap();

@@ -243,11 +243,7 @@ impl Constraint {
                 }
             }
             _ => {
-                let (k, a) = (&operator.as_slice()[..m * m], &mut lu.matrix().as_mut_slice()[..m * m]);
-                a.copy_from_slice(k);
-                for i in 0..m {
-                    a[i * m + i] += shift;
-                }
+                lu.load_shifted_reduced::<S>(operator, shift);
                 lu.factor_reduced::<S>(system)?;
                 lu.substitute_reduced::<S>(b);
             }
