@@ -514,7 +514,7 @@ fn load_densities<const S: usize>(
 /// the order of the single-state checks: masses and diameters, restitution, temperature, densities,
 /// no particles, packing.
 fn state_error(ws: &Workspace, input: &BatchInput<'_>, k: usize, t: f64, phi: f64) -> Result<(), Error> {
-    use crate::mixture::{check_non_negative, check_positive};
+    use crate::mixture::{check_alpha, check_non_negative, check_positive};
     let p = &ws.pairs;
     let s = p.s;
     if per_state_mechanics(input) {
@@ -526,11 +526,7 @@ fn state_error(ws: &Workspace, input: &BatchInput<'_>, k: usize, t: f64, phi: f6
             let a = &p.alpha;
             for i in 0..s {
                 for j in 0..s {
-                    let v = a[i * s + j];
-                    if !(v > 0.0 && v <= 1.0) {
-                        let field = format!("state {k}: restitution[{i}][{j}]");
-                        return Err(InputError::RestitutionOutOfRange { field, value: v }.into());
-                    }
+                    let v = check_alpha(|| format!("state {k}: restitution[{i}][{j}]"), a[i * s + j])?;
                     if v != a[j * s + i] {
                         return Err(InputError::RestitutionNotSymmetric { i, j, a_ij: v, a_ji: a[j * s + i] }.into());
                     }

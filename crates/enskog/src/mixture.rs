@@ -63,7 +63,7 @@ pub(crate) fn check_non_negative(field: impl FnOnce() -> String, value: f64) -> 
     if value.is_finite() && value >= 0.0 { Ok(value) } else { Err(InputError::Negative { field: field(), value }) }
 }
 
-fn check_alpha(field: impl FnOnce() -> String, value: f64) -> Result<f64, InputError> {
+pub(crate) fn check_alpha(field: impl FnOnce() -> String, value: f64) -> Result<f64, InputError> {
     if value > 0.0 && value <= 1.0 {
         Ok(value)
     } else {
