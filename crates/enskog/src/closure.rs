@@ -314,3 +314,27 @@ impl Record<'_> {
         self.0 = tail;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::batch::Layout;
+    use crate::dimension::Dimension;
+    use crate::mixture::{Restitution, Species};
+
+    /// The record length that `write_record_sized` returns (and over which the batch path checks
+    /// finiteness) is the whole record of [`Layout`], at compile-time and run-time sizes.
+    #[test]
+    fn record_length_is_the_layout_length() {
+        for s in 1..=7 {
+            let species = (0..s).map(|k| Species { name: format!("S{k}"), mass: 1.0, diameter: 1.0 }).collect();
+            let mixture = Mixture::new(Dimension::Three, species, &Restitution::Uniform(0.9), None).unwrap();
+            let ws = Workspace::new(&mixture);
+            let len = Layout::new(s).len();
+            let mut record = vec![0.0; len];
+            assert_eq!(ws.write_record_sized::<0>(&mut record), len);
+            let sized = crate::with_size!(s, S => ws.write_record_sized::<S>(&mut record));
+            assert_eq!(sized, len);
+        }
+    }
+}
