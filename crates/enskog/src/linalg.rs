@@ -262,8 +262,9 @@ macro_rules! unrolled {
 /// check of the diagonal of the finished factors ([`factors_regular`]) gives the verdict a check at
 /// every step would. A non-finite entry off the pivots reaches a later pivot (through the
 /// multipliers, the trailing updates and 0·∞ = NaN), and the solve checks its result as well.
+/// The reciprocal 1/u_kk goes to `inv_u[k]`, for the check and for the back substitutions.
 #[inline(always)]
-fn eliminate(a: &mut [f64], piv: &mut [usize], n: usize, k: usize) {
+fn eliminate(a: &mut [f64], piv: &mut [usize], inv_u: &mut [f64], n: usize, k: usize) {
     let mut p = k;
     let mut best = a[k * n + k].abs();
     for i in k + 1..n {
@@ -281,6 +282,7 @@ fn eliminate(a: &mut [f64], piv: &mut [usize], n: usize, k: usize) {
     let (top, bottom) = a.split_at_mut((k + 1) * n);
     let row_k = &top[k * n..(k + 1) * n];
     let inv = 1.0 / row_k[k];
+    inv_u[k] = inv;
     for row_i in bottom.chunks_exact_mut(n) {
         let l = row_i[k] * inv;
         row_i[k] = l;
@@ -290,19 +292,19 @@ fn eliminate(a: &mut [f64], piv: &mut [usize], n: usize, k: usize) {
     }
 }
 
-/// Whether the factors of [`eliminate`] are those of a regular matrix: every pivot u_kk finite and
-/// non-zero (one branch for all of them).
-#[allow(clippy::eq_op)] // u − u is NaN exactly when u is not finite.
+/// Whether the factors of [`eliminate`] are those of a regular matrix, from the pivots u_kk and
+/// their reciprocals 1/u_kk: every q_k = u_kk · (1/u_kk) is ≈ 1 when u_kk is finite and invertible,
+/// and NaN (u = 0: 0·∞; u = ±∞: ∞·0; u = NaN) or +∞ (|u| < 2⁻¹⁰²⁴, whose reciprocal overflows and
+/// would make the substitution non-finite) otherwise; q_k ≥ 0 or NaN, so Σ_k q_k is finite exactly
+/// when every q_k is (one product and one sum per pivot, one branch for all of them).
+#[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
 #[inline(always)]
-fn factors_regular(a: &[f64], n: usize) -> bool {
-    // Σ (u − u) is 0 exactly when every u is finite (as in [`all_finite`]); min |u| > 0 when none is 0.
-    let (mut finite, mut smallest) = (0.0, f64::INFINITY);
+fn factors_regular(a: &[f64], inv_u: &[f64], n: usize) -> bool {
+    let mut q = 0.0;
     for k in 0..n {
-        let u = a[k * (n + 1)];
-        finite += u - u;
-        smallest = smallest.min(u.abs());
+        q += a[k * (n + 1)] * inv_u[k];
     }
-    finite == 0.0 && smallest > 0.0
+    q - q == 0.0
 }
 
 /// Forward substitution, row i of the m-column B: B_i −= Σ_{k<i} l_ik B_k.
@@ -318,9 +320,10 @@ fn forward_row(lu: &[f64], b: &mut [f64], n: usize, m: usize, i: usize) {
     }
 }
 
-/// Back substitution, row i of the m-column B: B_i = (B_i − Σ_{k>i} u_ik B_k)/u_ii.
+/// Back substitution, row i of the m-column B: B_i = (B_i − Σ_{k>i} u_ik B_k)·(1/u_ii), with the
+/// reciprocal 1/u_ii of the factorisation (`inv_u`).
 #[inline(always)]
-fn backward_row(lu: &[f64], b: &mut [f64], n: usize, m: usize, i: usize) {
+fn backward_row(lu: &[f64], inv_u: &[f64], b: &mut [f64], n: usize, m: usize, i: usize) {
     let (head, tail) = b.split_at_mut((i + 1) * m);
     let row_i = &mut head[i * m..];
     for k in i + 1..n {
@@ -329,7 +332,7 @@ fn backward_row(lu: &[f64], b: &mut [f64], n: usize, m: usize, i: usize) {
             *x -= u * y;
         }
     }
-    let inv = 1.0 / lu[i * n + i];
+    let inv = inv_u[i];
     for x in row_i.iter_mut() {
         *x *= inv;
     }
@@ -340,12 +343,14 @@ fn backward_row(lu: &[f64], b: &mut [f64], n: usize, m: usize, i: usize) {
 pub struct Lu {
     a: Mat,
     piv: Vec<usize>,
+    /// 1/u_kk, the reciprocal pivots (computed once by the factorisation, read by every solve).
+    inv_u: Vec<f64>,
 }
 
 impl Lu {
     /// Buffers for n × n systems.
     pub fn new(n: usize) -> Self {
-        Self { a: Mat::zeros(n, n), piv: vec![0; n] }
+        Self { a: Mat::zeros(n, n), piv: vec![0; n], inv_u: vec![0.0; n] }
     }
 
     /// Loads m + shift·I into the factorisation buffer (the Sonine operators ν ± cζ⁽⁰⁾, γ − cζ⁽⁰⁾);
@@ -365,7 +370,8 @@ impl Lu {
         &mut self.a
     }
 
-    /// Factorises the matrix held; a zero or non-finite pivot is `Error::Singular`. `N` is the size
+    /// Factorises the matrix held; a zero or non-finite pivot, or one whose reciprocal overflows
+    /// (|u| < 2⁻¹⁰²⁴, which would make every substitution non-finite), is `Error::Singular`. `N` is the size
     /// when the caller knows it at compile time (0: any), as in [`Lu::load_shifted`]: the kernel is
     /// then called directly (for n = 2 inlined), without the dispatch on the run-time size.
     #[inline(always)]
@@ -386,17 +392,23 @@ impl Lu {
             return self.factor_2x2(system);
         }
         let n = sized::<N>(self.a.rows);
+        if n == 0 {
+            return Ok(());
+        }
         let a = &mut self.a.data[..n * n];
-        let piv = &mut self.piv[..n];
+        let (piv, inv_u) = (&mut self.piv[..n], &mut self.inv_u[..n]);
         if N == 0 {
-            for k in 0..n {
-                eliminate(a, piv, n, k);
+            for k in 0..n - 1 {
+                eliminate(a, piv, inv_u, n, k);
             }
         } else {
             // Compile-time n: every step k is a literal, so every inner trip count is a constant.
-            unrolled!(N; k => eliminate(a, piv, N, k));
+            unrolled!(N.saturating_sub(1); k => eliminate(a, piv, inv_u, N, k));
         }
-        if factors_regular(a, n) { Ok(()) } else { Err(Error::Singular { system }) }
+        // The last step has no pivot choice and no rows below: u_nn as it stands, and its reciprocal.
+        piv[n - 1] = n - 1;
+        inv_u[n - 1] = 1.0 / a[n * n - 1];
+        if factors_regular(a, inv_u, n) { Ok(()) } else { Err(Error::Singular { system }) }
     }
 
     /// Solves A X = B in place for every column of `b` (after [`Lu::factor`]), by row operations on
@@ -492,7 +504,7 @@ impl Lu {
         let n = sized::<N>(self.a.rows);
         let m = sized::<M>(b.cols);
         let lu = &self.a.data[..n * n];
-        let piv = &self.piv[..n];
+        let (piv, inv_u) = (&self.piv[..n], &self.inv_u[..n]);
         let bd = &mut b.data[..n * m];
         for (k, &p) in piv.iter().enumerate() {
             if p != k {
@@ -503,10 +515,10 @@ impl Lu {
         }
         if N == 0 {
             (1..n).for_each(|i| forward_row(lu, bd, n, m, i));
-            (0..n).rev().for_each(|i| backward_row(lu, bd, n, m, i));
+            (0..n).rev().for_each(|i| backward_row(lu, inv_u, bd, n, m, i));
         } else {
             unrolled!(N; i => forward_row(lu, bd, N, m, i));
-            unrolled!(N; i => backward_row(lu, bd, N, m, N - 1 - i));
+            unrolled!(N; i => backward_row(lu, inv_u, bd, N, m, N - 1 - i));
         }
     }
 
