@@ -116,9 +116,8 @@ impl Workspace {
         self.hcs.solve(p, th, options, warm_start)?;
         let th = &self.thermal;
         let zeta0 = self.hcs.hcs.zeta0;
-        self.shear.update(p, th, zeta0)?;
+        self.shear.update_with_cooling(&mut self.zeta_u, p, th, zeta0)?;
         self.bulk_viscosity = self.shear.bulk;
-        self.zeta_u.update(p, th, zeta0)?;
         self.derivatives.update(p, th, zeta0)?;
         self.nonuniform.update(p)?;
         self.mass.update(p, th, zeta0, &self.derivatives, &self.nonuniform)?;

@@ -41,12 +41,56 @@ impl ZetaU {
     /// [`ZetaU::update`] for s = S known at compile time (S = 0: any s).
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        if self.constants.d != p.c.d {
-            self.constants = Constants::new(&p.c);
-        }
+        self.refresh_constants(p);
         let c = &self.constants;
         let (v, rows) = self.rows[..s + 5 * s * s].split_at_mut(s);
         let (zeta_u0, n_total) = system::<S>(p, th, zeta0, c, self.lu.matrix(), &mut self.e, v, rows);
+        self.solve::<S>(p, th, zeta_u0, n_total)
+    }
+
+    /// The constants of the dimension of `p`, if they are not those of the last call.
+    #[inline(always)]
+    fn refresh_constants(&mut self, p: &Pairs) {
+        if self.constants.d != p.c.d {
+            self.constants = Constants::new(&p.c);
+        }
+    }
+
+    /// The pair pass of [`system`] for s = S at compile time handed to a caller that runs it inside
+    /// its own pass over the same pairs (the shear viscosity's, which shares the loads and the common
+    /// factors; see [`crate::transport::momentum::ShearViscosity::update_with_cooling`]): the
+    /// per-pair entries through [`FlatPass::pair`], then [`ZetaU::finish_flat`].
+    #[inline(always)]
+    pub(crate) fn flat_pass<const S: usize>(&mut self, p: &Pairs) -> FlatPass<'_> {
+        let ss = S * S;
+        self.refresh_constants(p);
+        let (z1, rest) = self.rows[S..S + 5 * ss].split_at_mut(ss);
+        let (src, rest) = rest.split_at_mut(ss);
+        let (u0, rest) = rest.split_at_mut(ss);
+        let vw = &mut rest[..ss];
+        let psi = &mut self.lu.matrix().as_mut_slice()[..ss];
+        FlatPass { z1, psi, src, u0, vw, c: &self.constants }
+    }
+
+    /// The row sums of [`system`] from the tables of a [`ZetaU::flat_pass`], then ζ_U.
+    #[inline(always)]
+    pub(crate) fn finish_flat<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
+        let ss = S * S;
+        let (v, rows) = self.rows[..S + 5 * ss].split_at_mut(S);
+        let (z1, rest) = rows.split_at_mut(ss);
+        let (src, rest) = rest.split_at_mut(ss);
+        let (u0, vw) = rest.split_at_mut(ss);
+        let (psi, b) = (&mut self.lu.matrix().as_mut_slice()[..ss], &mut self.e.as_mut_slice()[..S]);
+        let (zeta_u0, n_total) = row_sums::<S>(p, th, zeta0, &self.constants, psi, b, v, [z1, src, u0, vw]);
+        self.solve::<S>(p, th, zeta_u0, n_total)
+    }
+
+    /// Factorises the e_i system held, solves it, and sets ζ_U = ζ_U0 + ζ_U1.
+    #[inline(always)]
+    fn solve<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta_u0: f64, n_total: f64) -> Result<(), Error> {
+        let s = sized::<S>(p.s);
+        let c = &self.constants;
+        let v = &self.rows[..s];
         self.lu.factor::<S>("first-order cooling rate (e_i)")?;
         self.lu.substitute::<S>(&mut self.e);
         let (e, s_i) = (&self.e.as_slice()[..s], &th.s_i[..s]);
@@ -60,7 +104,7 @@ impl ZetaU {
 /// The constants of [`system`] in dimension d (they depend on d only; a [`ZetaU`] keeps those of
 /// the last d).
 #[derive(Debug, Clone, Copy)]
-struct Constants {
+pub(crate) struct Constants {
     /// d (NaN: not set).
     d: f64,
     /// −(2/(d(d+2))) B/4, the factor of the Z₁ sums of Ψ; and 3 times it, of the Z₂ terms.
@@ -131,7 +175,9 @@ fn pair_terms(e: f64, tij: f64, wij: f64, cs: f64, csd: f64, k1: &[f64; 3], k0: 
 ///
 /// The pair terms (see [`pair_terms`]) go elementwise into working tables and the sums are taken
 /// afterwards: for s = 2, 4, 5 at compile time in one flat pass over the s² pairs (n_j from a per-pair
-/// copy), which LLVM vectorises across rows; otherwise one row i at a time (see [`flat_pass`]),
+/// copy; [`FlatPass`], then [`row_sums`]), which LLVM vectorises across rows (for s = 3 the batch
+/// closure runs the same flat pass inside that of η, see [`ZetaU::flat_pass`]); otherwise one row i at
+/// a time (see [`flat_pass`]),
 /// with the species sums of ζ_U0 and of v_j accumulated per column j and weighted by n_j at the
 /// end. (1−α_ij²)μ_ji = (1−α_ij)ε_ij. Returns (ζ_U0, n); `v` receives v_j, `rows` (5s²) is scratch.
 #[allow(clippy::too_many_arguments)]
@@ -155,8 +201,6 @@ fn system<const S: usize>(
     let psi = &mut psi.as_mut_slice()[..ss];
     let b = &mut b.as_mut_slice()[..s];
     let v = &mut v[..s];
-    let (mut u0_sum, mut n_total) = (0.0, 0.0);
-    v.fill(0.0);
     if flat_pass::<S>() {
         // One flat pass over the pairs into tables, then the sums over the rows of the tables.
         let (n_col, rest) = rows[..5 * ss].split_at_mut(ss);
@@ -166,57 +210,105 @@ fn system<const S: usize>(
         for n_row in n_col.chunks_exact_mut(s) {
             n_row.copy_from_slice(n);
         }
+        let mut pass = FlatPass { z1, psi, src, u0, vw, c };
         for k in 0..ss {
-            let (cs, csd, nj) = (chi[k] * sigma_dm1[k], chi[k] * sigma_d[k], n_col[k]);
-            let [z, ps, sr] = pair_terms(eps[k], t[k], w[k], nj * cs, nj * csd, k1, k0);
-            (z1[k], psi[k], src[k]) = (z, c_psi3 * ps, sr);
-            let inel = (1.0 - alpha[k]) * eps[k];
-            u0[k] = nj * inel * csd;
-            vw[k] = inel * cs / w[k];
+            let (cs, csd) = (chi[k] * sigma_dm1[k], chi[k] * sigma_d[k]);
+            pass.pair(k, eps[k], t[k], w[k], alpha[k], cs, csd, n_col[k]);
         }
-        for i in 0..s {
-            let r = i * s..(i + 1) * s;
-            psi[i * s + i] += c_psi * z1[r.clone()].iter().sum::<f64>() - 1.5 * zeta0;
-            b[i] = c_b * src[r.clone()].iter().sum::<f64>();
-            u0_sum += n[i] * t_i[i] * u0[r.clone()].iter().sum::<f64>();
-            let mi = m[i] * n[i];
-            for (v, &x) in v.iter_mut().zip(&vw[r]) {
-                *v += mi * x;
-            }
-            n_total += n[i];
-        }
-        for (v, &nj) in v.iter_mut().zip(n) {
-            *v *= nj;
-        }
-    } else {
-        // One row i at a time: the Z₁ and source terms of row i, and per column j the sums over i
-        // of ζ_U0 and of v_j (weighted by n_j at the end).
-        let (u0, rest) = rows[..3 * s].split_at_mut(s);
-        let (z1, src) = rest.split_at_mut(s);
-        u0.fill(0.0);
-        for i in 0..s {
-            let r = i * s..(i + 1) * s;
-            let (chi_i, sdm1_i, sd_i) = (&chi[r.clone()], &sigma_dm1[r.clone()], &sigma_d[r.clone()]);
-            let (eps_i, alpha_i, t_row, w_i) = (&eps[r.clone()], &alpha[r.clone()], &t[r.clone()], &w[r.clone()]);
-            let psi_i = &mut psi[r];
-            let (mi, niti) = (m[i] * n[i], n[i] * t_i[i]);
-            for j in 0..s {
-                let (cs, csd, nj) = (chi_i[j] * sdm1_i[j], chi_i[j] * sd_i[j], n[j]);
-                let [z, ps, sr] = pair_terms(eps_i[j], t_row[j], w_i[j], nj * cs, nj * csd, k1, k0);
-                (z1[j], psi_i[j], src[j]) = (z, c_psi3 * ps, sr);
-                let inel = (1.0 - alpha_i[j]) * eps_i[j];
-                u0[j] += niti * inel * csd;
-                v[j] += mi * inel * cs / w_i[j];
-            }
-            psi[i * s + i] += c_psi * z1.iter().sum::<f64>() - 1.5 * zeta0;
-            b[i] = c_b * src.iter().sum::<f64>();
-        }
-        for j in 0..s {
-            u0_sum += u0[j] * n[j];
-            v[j] *= n[j];
-            n_total += n[j];
-        }
+        let FlatPass { z1, psi, src, u0, vw, .. } = pass;
+        return row_sums::<S>(p, th, zeta0, c, psi, b, v, [z1, src, u0, vw]);
     }
+    let (mut u0_sum, mut n_total) = (0.0, 0.0);
+    v.fill(0.0);
+    // One row i at a time: the Z₁ and source terms of row i, and per column j the sums over i
+    // of ζ_U0 and of v_j (weighted by n_j at the end).
+    let (u0, rest) = rows[..3 * s].split_at_mut(s);
+    let (z1, src) = rest.split_at_mut(s);
+    u0.fill(0.0);
+    for i in 0..s {
+        let r = i * s..(i + 1) * s;
+        let (chi_i, sdm1_i, sd_i) = (&chi[r.clone()], &sigma_dm1[r.clone()], &sigma_d[r.clone()]);
+        let (eps_i, alpha_i, t_row, w_i) = (&eps[r.clone()], &alpha[r.clone()], &t[r.clone()], &w[r.clone()]);
+        let psi_i = &mut psi[r];
+        let (mi, niti) = (m[i] * n[i], n[i] * t_i[i]);
+        for j in 0..s {
+            let (cs, csd, nj) = (chi_i[j] * sdm1_i[j], chi_i[j] * sd_i[j], n[j]);
+            let [z, ps, sr] = pair_terms(eps_i[j], t_row[j], w_i[j], nj * cs, nj * csd, k1, k0);
+            (z1[j], psi_i[j], src[j]) = (z, c_psi3 * ps, sr);
+            let inel = (1.0 - alpha_i[j]) * eps_i[j];
+            u0[j] += niti * inel * csd;
+            v[j] += mi * inel * cs / w_i[j];
+        }
+        psi[i * s + i] += c_psi * z1.iter().sum::<f64>() - 1.5 * zeta0;
+        b[i] = c_b * src.iter().sum::<f64>();
+    }
+    for j in 0..s {
+        u0_sum += u0[j] * n[j];
+        v[j] *= n[j];
+        n_total += n[j];
+    }
+    (-(d + 2.0) / (d * n_total * p.temperature) * p.c.b4 * u0_sum, n_total)
+}
+
+/// The per-pair tables of the flat pass of [`system`] (flat index k = i s + j): the Z₁ terms, Ψ_ij
+/// without its diagonal sum (in the factorisation buffer), the source terms, the ζ_U0 terms and the
+/// v_j terms without n_in_j m_i.
+pub(crate) struct FlatPass<'a> {
+    z1: &'a mut [f64],
+    psi: &'a mut [f64],
+    src: &'a mut [f64],
+    u0: &'a mut [f64],
+    vw: &'a mut [f64],
+    c: &'a Constants,
+}
+
+impl FlatPass<'_> {
+    /// The entries of the pair k = (i, j) from ε_ij, t_ij, w_ij, α_ij, cs = χ_ijσ_ij^(d−1),
+    /// csd = χ_ijσ_ij^d and n_j (see [`system`]; (1−α_ij²)μ_ji = (1−α_ij)ε_ij).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn pair(&mut self, k: usize, e: f64, t: f64, w: f64, alpha: f64, cs: f64, csd: f64, nj: f64) {
+        let [z, ps, sr] = pair_terms(e, t, w, nj * cs, nj * csd, &self.c.k1, &self.c.k0);
+        (self.z1[k], self.psi[k], self.src[k]) = (z, self.c.c_psi3 * ps, sr);
+        let inel = (1.0 - alpha) * e;
+        self.u0[k] = nj * inel * csd;
+        self.vw[k] = inel * cs / w;
+    }
+}
+
+/// The sums over the rows of the flat-pass tables `[z1, src, u0, vw]` (see [`FlatPass`]): the
+/// diagonal of Ψ − (3/2)ζ⁽⁰⁾, b_i^Y and v_j; returns (ζ_U0, n) as [`system`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn row_sums<const S: usize>(
+    p: &Pairs,
+    th: &Thermal,
+    zeta0: f64,
+    c: &Constants,
+    psi: &mut [f64],
+    b: &mut [f64],
+    v: &mut [f64],
+    [z1, src, u0, vw]: [&mut [f64]; 4],
+) -> (f64, f64) {
+    let s = sized::<S>(p.s);
+    let (m, n, t_i) = (&p.m[..s], &p.n[..s], &th.t_i[..s]);
+    let (mut u0_sum, mut n_total) = (0.0, 0.0);
+    v.fill(0.0);
+    for i in 0..s {
+        let r = i * s..(i + 1) * s;
+        psi[i * s + i] += c.c_psi * z1[r.clone()].iter().sum::<f64>() - 1.5 * zeta0;
+        b[i] = c.c_b * src[r.clone()].iter().sum::<f64>();
+        u0_sum += n[i] * t_i[i] * u0[r.clone()].iter().sum::<f64>();
+        let mi = m[i] * n[i];
+        for (v, &x) in v.iter_mut().zip(&vw[r]) {
+            *v += mi * x;
+        }
+        n_total += n[i];
+    }
+    for (v, &nj) in v.iter_mut().zip(n) {
+        *v *= nj;
+    }
+    let d = p.c.d;
     (-(d + 2.0) / (d * n_total * p.temperature) * p.c.b4 * u0_sum, n_total)
 }
 

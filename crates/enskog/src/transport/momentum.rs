@@ -5,6 +5,7 @@ use crate::Error;
 use crate::dimension::Angular;
 use crate::linalg::{Lu, Mat, sized};
 use crate::pair::{Pairs, Thermal};
+use crate::transport::cooling::ZetaU;
 
 /// Hydrostatic pressure, seed Eqs. (f.17)–(f.18), spec §4:
 /// p = nT + 𝓑₂ Σ_ij μ_ji (1+α_ij) σ_ij^d χ_ij n_i n_j T_i.
@@ -138,18 +139,52 @@ impl ShearViscosity {
     ///   = η^k + (2𝓑₂/(d+2)) Σ_j v_j η_j^k + (d/(d+2)) κ,
     /// with the bulk viscosity κ of [`bulk_viscosity`] taken in the same pass over the pairs.
     pub fn update(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
-        crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0))
+        crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0, |_, _| {}))
     }
 
-    /// [`ShearViscosity::update`] for s = S known at compile time (S = 0: any s).
-    fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
+    /// [`ShearViscosity::update`] and then [`ZetaU::update`]; for s = 3 in one flat pass over the
+    /// pairs, the pair terms of ζ_U evaluated inside the pair pass of η, which loads the same pair
+    /// quantities (ε, t, w, α, χ, σ^(d−1), σ^d, n_j) and shares 1 + t, ε(1+t), χσ^(d−1), χσ^d.
+    /// The results are those of the two updates (to round-off); η is factorised first, so a singular
+    /// η system is the error reported, as when the updates run one after the other.
+    pub fn update_with_cooling(
+        &mut self,
+        zeta_u: &mut ZetaU,
+        p: &Pairs,
+        th: &Thermal,
+        zeta0: f64,
+    ) -> Result<(), Error> {
+        crate::with_size!(p.s, S => {
+            if !fused_with_cooling::<S>() {
+                self.update_sized::<S>(p, th, zeta0, |_, _| {})?;
+                zeta_u.update(p, th, zeta0)
+            } else {
+                let mut pass = zeta_u.flat_pass::<S>(p);
+                self.update_sized::<S>(p, th, zeta0, |k, [e, t, w, alpha, cs, csd, nj]| {
+                    pass.pair(k, e, t, w, alpha, cs, csd, nj)
+                })?;
+                zeta_u.finish_flat::<S>(p, th, zeta0)
+            }
+        })
+    }
+
+    /// [`ShearViscosity::update`] for s = S known at compile time (S = 0: any s); `with_pair` as in
+    /// [`shear_system`].
+    fn update_sized<const S: usize>(
+        &mut self,
+        p: &Pairs,
+        th: &Thermal,
+        zeta0: f64,
+        with_pair: impl FnMut(usize, [f64; 7]),
+    ) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         if self.constants.d != p.c.d {
             self.constants = Constants::new(&p.c);
         }
         let c = &self.constants;
         let (v, rows) = self.weights[..s + 6 * s * s].split_at_mut(s);
-        let kappa_sum = shear_system::<S>(p, th, zeta0, c, self.lu.matrix(), &mut self.kinetic_partial, v, rows);
+        let (lu, r) = (self.lu.matrix(), &mut self.kinetic_partial);
+        let kappa_sum = shear_system::<S>(p, th, zeta0, c, lu, r, v, rows, with_pair);
         let kappa = c.c_kappa * kappa_sum;
         self.bulk = kappa;
         self.lu.factor::<S>("shear viscosity (η_i^k)")?;
@@ -177,7 +212,9 @@ impl ShearViscosity {
 /// The pair terms (see [`shear_terms`]) go elementwise into τ and working tables and the row sums
 /// are taken afterwards: for s = 3, 4, 5 at compile time in one flat pass over the s² pairs (n_j,
 /// m_j from per-pair copies), which LLVM vectorises across rows, then the row factors of τ;
-/// otherwise one row i at a time (see [`flat_pass`]).
+/// otherwise one row i at a time (see [`flat_pass`]). In the flat pass, `with_pair(k, [ε, t, w, α,
+/// χσ^(d−1), χσ^d, n_j])` is called for every pair k = i s + j (the ζ_U terms of
+/// [`ShearViscosity::update_with_cooling`]; a no-op otherwise).
 #[allow(clippy::too_many_arguments)]
 fn shear_system<const S: usize>(
     p: &Pairs,
@@ -188,6 +225,7 @@ fn shear_system<const S: usize>(
     r: &mut Mat,
     weights: &mut [f64],
     rows: &mut [f64],
+    mut with_pair: impl FnMut(usize, [f64; 7]),
 ) -> f64 {
     let s = sized::<S>(p.s);
     let ss = s * s;
@@ -217,6 +255,7 @@ fn shear_system<const S: usize>(
             let [dg, tu, cl, kb] = shear_terms(eps[k], t[k], w[k], chi[k] * sigma_dm1[k], cs, sigma[k], k_t, k_diag);
             (diag[k], tau[k], coll[k], kp[k]) = (n_col[k] * dg, tu / m_col[k], n_col[k] * cl, n_col[k] * kb);
             wt[k] = mu[k] * (1.0 + alpha[k]) * cs;
+            with_pair(k, [eps[k], t[k], w[k], alpha[k], chi[k] * sigma_dm1[k], cs, n_col[k]]);
         }
         for i in 0..s {
             let r = i * s..(i + 1) * s;
@@ -273,7 +312,7 @@ fn shear_system<const S: usize>(
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn shear_terms(e: f64, tij: f64, wij: f64, cs1: f64, cs: f64, sigma: f64, k_t: f64, k_diag: f64) -> [f64; 4] {
-    let x3 = 3.0 * e * (1.0 + tij);
+    let x3 = 3.0 * (e * (1.0 + tij));
     let g = cs1 * e / wij;
     let ce = cs * e;
     [g * (k_t * tij + k_diag - x3), g * (x3 - 2.0), ce * (4.0 - x3), ce * sigma * wij]
@@ -288,6 +327,15 @@ const fn flat_pass<const S: usize>() -> bool {
     S == 3 || S == 4 || S == 5
 }
 
+/// Whether [`ShearViscosity::update_with_cooling`] runs the pair terms of ζ_U inside the flat pass of
+/// η for s = S species (s = 3 at compile time), rather than the two updates one after the other.
+/// Measured (instructions per state of the batch closure): fused at s = 3 saves ≈ 150 (against η
+/// flat and ζ_U row by row); at s = 5 it costs ≈ 340, at s = 2 (η flat as well) ≈ 10.
+#[inline(always)]
+const fn fused_with_cooling<const S: usize>() -> bool {
+    S == 3
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -295,7 +343,8 @@ mod tests {
     use crate::mixture::{Mixture, Restitution, Species};
 
     /// κ from the pair pass of η equals [`bulk_viscosity`] to round-off, on both pass shapes (row by
-    /// row for s = 2, 7; flat for s = 3, 5) and in both dimensions.
+    /// row for s = 2, 7; flat for s = 3, 5) and in both dimensions; η and ζ_U of the closure's
+    /// [`ShearViscosity::update_with_cooling`] equal those of the separate updates.
     #[test]
     fn bulk_viscosity_of_the_shear_pass() {
         for d in [Dimension::Two, Dimension::Three] {
@@ -314,6 +363,15 @@ mod tests {
                 ws.evaluate(state.number_density(), state.temperature(), &Default::default(), None).unwrap();
                 let reference = bulk_viscosity(&ws.pairs, &ws.thermal);
                 assert!((ws.bulk_viscosity - reference).abs() <= 1e-14 * reference, "d = {d:?}, s = {s}");
+                // The two updates one after the other (ζ_U row by row for s = 3, 7) give the values
+                // of the closure's update_with_cooling (fused for s = 3) to round-off.
+                let (mut shear, mut zeta_u) = (ShearViscosity::new(s), ZetaU::new(s));
+                let (p, th, zeta0) = (&ws.pairs, &ws.thermal, ws.hcs.hcs.zeta0);
+                shear.update(p, th, zeta0).unwrap();
+                zeta_u.update(p, th, zeta0).unwrap();
+                assert!((shear.total - ws.shear.total).abs() <= 1e-14 * shear.total, "d = {d:?}, s = {s}");
+                let tol = 1e-12 * (zeta_u.value.abs() + 1e-300);
+                assert!((zeta_u.value - ws.zeta_u.value).abs() <= tol, "d = {d:?}, s = {s}");
             }
         }
     }
