@@ -175,7 +175,7 @@ fn pair_terms(e: f64, tij: f64, wij: f64, cs: f64, csd: f64, k1: &[f64; 3], k0: 
 ///
 /// The pair terms (see [`pair_terms`]) go elementwise into working tables and the sums are taken
 /// afterwards: for s = 2, 4, 5 at compile time in one flat pass over the s² pairs (n_j from a per-pair
-/// copy; [`FlatPass`], then [`row_sums`]), which LLVM vectorises across rows (for s = 3 the batch
+/// copy; [`FlatPass`], then [`row_sums`]), which LLVM vectorises across rows (for s = 2, 3 the batch
 /// closure runs the same flat pass inside that of η, see [`ZetaU::flat_pass`]); otherwise one row i at
 /// a time (see [`flat_pass`]),
 /// with the species sums of ζ_U0 and of v_j accumulated per column j and weighted by n_j at the

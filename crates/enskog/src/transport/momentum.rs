@@ -142,7 +142,7 @@ impl ShearViscosity {
         crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0, |_, _| {}))
     }
 
-    /// [`ShearViscosity::update`] and then [`ZetaU::update`]; for s = 3 in one flat pass over the
+    /// [`ShearViscosity::update`] and then [`ZetaU::update`]; for s = 2, 3 in one flat pass over the
     /// pairs, the pair terms of ζ_U evaluated inside the pair pass of η, which loads the same pair
     /// quantities (ε, t, w, α, χ, σ^(d−1), σ^d, n_j) and shares 1 + t, ε(1+t), χσ^(d−1), χσ^d.
     /// The results are those of the two updates (to round-off); η is factorised first, so a singular
@@ -210,7 +210,7 @@ impl ShearViscosity {
 /// Source r_i^η = n_iT_i − (√π B/(d(d+2))) Σ_j n_in_jχ_ijσ_ij^d T_i ε_ij [4 − 3ε_ij(1+t_ij)].
 ///
 /// The pair terms (see [`shear_terms`]) go elementwise into τ and working tables and the row sums
-/// are taken afterwards: for s = 3, 4, 5 at compile time in one flat pass over the s² pairs (n_j,
+/// are taken afterwards: for s = 2 … 5 at compile time in one flat pass over the s² pairs (n_j,
 /// m_j from per-pair copies), which LLVM vectorises across rows, then the row factors of τ;
 /// otherwise one row i at a time (see [`flat_pass`]). In the flat pass, `with_pair(k, [ε, t, w, α,
 /// χσ^(d−1), χσ^d, n_j])` is called for every pair k = i s + j (the ζ_U terms of
@@ -318,22 +318,24 @@ fn shear_terms(e: f64, tij: f64, wij: f64, cs1: f64, cs: f64, sigma: f64, k_t: f
     [g * (k_t * tij + k_diag - x3), g * (x3 - 2.0), ce * (4.0 - x3), ce * sigma * wij]
 }
 
-/// Whether the pair pass of η for s = S species runs as one flat pass over the s² pairs (s = 3, 4,
-/// 5 at compile time) rather than row by row (see [`shear_system`]). Measured per s (instructions
-/// per state of the batch closure): flat at s = 3 saves ≈ 33, at s = 2 costs ≈ 9; row by row is
-/// better for a run-time s.
+/// Whether the pair pass of η for s = S species runs as one flat pass over the s² pairs (s = 2 … 5
+/// at compile time) rather than row by row (see [`shear_system`]). Measured per s (instructions
+/// per state of the batch closure): flat at s = 3 saves ≈ 33; at s = 2 alone it costs ≈ 9, but it
+/// is the pass that the ζ_U terms join there (see [`fused_with_cooling`]); row by row is better for
+/// a run-time s.
 #[inline(always)]
 const fn flat_pass<const S: usize>() -> bool {
-    S == 3 || S == 4 || S == 5
+    S == 2 || S == 3 || S == 4 || S == 5
 }
 
 /// Whether [`ShearViscosity::update_with_cooling`] runs the pair terms of ζ_U inside the flat pass of
-/// η for s = S species (s = 3 at compile time), rather than the two updates one after the other.
+/// η for s = S species (s = 2, 3 at compile time), rather than the two updates one after the other.
 /// Measured (instructions per state of the batch closure): fused at s = 3 saves ≈ 150 (against η
-/// flat and ζ_U row by row); at s = 5 it costs ≈ 340, at s = 2 (η flat as well) ≈ 10.
+/// flat and ζ_U row by row), at s = 2 ≈ 12 (against η row by row and ζ_U flat); at s = 5 it costs
+/// ≈ 340 (one loop body too large for the registers).
 #[inline(always)]
 const fn fused_with_cooling<const S: usize>() -> bool {
-    S == 3
+    S == 2 || S == 3
 }
 
 #[cfg(test)]
@@ -343,7 +345,7 @@ mod tests {
     use crate::mixture::{Mixture, Restitution, Species};
 
     /// κ from the pair pass of η equals [`bulk_viscosity`] to round-off, on both pass shapes (row by
-    /// row for s = 2, 7; flat for s = 3, 5) and in both dimensions; η and ζ_U of the closure's
+    /// row for s = 7; flat for s = 2, 3, 5) and in both dimensions; η and ζ_U of the closure's
     /// [`ShearViscosity::update_with_cooling`] equal those of the separate updates.
     #[test]
     fn bulk_viscosity_of_the_shear_pass() {
@@ -364,7 +366,7 @@ mod tests {
                 let reference = bulk_viscosity(&ws.pairs, &ws.thermal);
                 assert!((ws.bulk_viscosity - reference).abs() <= 1e-14 * reference, "d = {d:?}, s = {s}");
                 // The two updates one after the other (ζ_U row by row for s = 3, 7) give the values
-                // of the closure's update_with_cooling (fused for s = 3) to round-off.
+                // of the closure's update_with_cooling (fused for s = 2, 3) to round-off.
                 let (mut shear, mut zeta_u) = (ShearViscosity::new(s), ZetaU::new(s));
                 let (p, th, zeta0) = (&ws.pairs, &ws.thermal, ws.hcs.hcs.zeta0);
                 shear.update(p, th, zeta0).unwrap();
