@@ -456,12 +456,13 @@ fn is_restitution(alpha: f64) -> bool {
 fn load_mechanics<const S: usize>(p: &mut Pairs, mixture: &Mixture, input: &BatchInput<'_>, k: usize) -> bool {
     let s = sized::<S>(mixture.len());
     let species = &mixture.species()[..s];
+    let (masses, diameters) = (&mut p.m[..s], &mut p.diameter[..s]);
     let mut ok = true;
     for i in 0..s {
         let m = input.mass.map_or(species[i].mass, |v| v.get(k, i));
         let sigma = input.diameter.map_or(species[i].diameter, |v| v.get(k, i));
         ok &= is_positive(m) & is_positive(sigma);
-        (p.m[i], p.diameter[i]) = (m, sigma);
+        (masses[i], diameters[i]) = (m, sigma);
     }
     if let Some(a) = input.restitution {
         let a = &a[k * s * s..(k + 1) * s * s];
