@@ -181,7 +181,9 @@ impl Workspace {
         let s = crate::linalg::sized::<S>(self.pairs.s);
         let (m, h, hcs) = (&self.mass, &self.heat, &self.hcs.hcs);
         let scalars = [hcs.zeta0, self.pressure, self.zeta_u.value, self.shear.total, self.bulk_viscosity];
-        let mut out = Record(record);
+        let len = 6 + 2 * s + 4 * s * s;
+        // The record's length checked once: every append below is then within it.
+        let mut out = Record(&mut record[..len]);
         out.put(&hcs.gamma[..s]);
         out.put(&scalars);
         out.put(&m.thermal_diffusion.as_slice()[..s]);
@@ -190,7 +192,7 @@ impl Workspace {
         out.put(&[h.conductivity()]);
         out.put_sum(&h.dufour_kinetic.as_slice()[..s * s], &h.dufour_collisional.as_slice()[..s * s]);
         out.put_sum(&h.mobility_kinetic.as_slice()[..s * s], &h.mobility_collisional.as_slice()[..s * s]);
-        6 + 2 * s + 4 * s * s
+        len
     }
 
     /// The reference scales of the reduced forms (output.rs).
