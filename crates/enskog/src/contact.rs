@@ -390,7 +390,7 @@ impl ContactModel {
 
     /// The closed-form moment Hessian H_ab = ∂²(βf^ex)/∂M_a∂M_b of the model
     /// ([`ContactValue::moment_hessian`]).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn moment_hessian(self, moments: [f64; 4]) -> [[f64; 4]; 4] {
         match self {
             Self::Bmcsl => Bmcsl.moment_hessian(moments),
@@ -418,6 +418,18 @@ impl ContactModel {
                 *o = ((w[3] * s_l + w[2]) * s_l + w[1]) * s_l + w[0];
             }
         }
+    }
+
+    /// The coefficients w_b = Σ_a σ_i^a H_ab (b = 0…3) of ∂βμ_i^ex/∂n_ℓ = Σ_b w_b σ_ℓ^b for a
+    /// species of diameter `x = σ_i`, from the moment Hessian `h` of a built-in model in d = D
+    /// dimensions. Both free energies are sums of products of moments M_a M_b (and M_a) with
+    /// functions of φ, with every pair a + b ≥ d and a, b ≤ d (BMCSL: ξ₀, ξ₁ξ₂, ξ₂³ against ξ₃;
+    /// Jenkins–Mancini: M₀, M₁² against M₂), so H_ab = 0 for a + b < d and for a or b > d
+    /// ([`ContactValue::moment_hessian`]); those terms are skipped (w_b = 0 for b > d).
+    #[inline(always)]
+    pub(crate) fn chemical_potential_coefficients<const D: usize>(h: &[[f64; 4]; 4], x: f64) -> [f64; 4] {
+        let p = [1.0, x, x * x, x * x * x];
+        std::array::from_fn(|b| if b > D { 0.0 } else { (D - b..=D).map(|a| p[a] * h[a][b]).sum() })
     }
 
     /// χ_ij, ∂χ_ij/∂X_a and w_a(σ_l) = ∂X_a/∂n_l of the built-in models as polynomials in
@@ -848,6 +860,15 @@ mod tests {
                     }
                 };
                 let n: Vec<f64> = base.iter().map(|x| x * scale / c).collect();
+                // The zero pattern `chemical_potential_coefficients` skips: H_ab = 0 for a + b < d
+                // and for a or b > d.
+                let d = model.dimension().get();
+                let h = model.moment_hessian(moments_sized::<0>(&sigma, &n));
+                for (a, b) in (0..4).flat_map(|a| (0..4).map(move |b| (a, b))) {
+                    if a + b < d || a.max(b) > d {
+                        assert_eq!(h[a][b], 0.0, "{model:?}: H_{a}{b}");
+                    }
+                }
                 let reference = model.chemical_potential_jacobian(&sigma, &n);
                 let mut fast = vec![0.0; 16];
                 model.chemical_potential_jacobian_into(&sigma, &n, &mut fast);

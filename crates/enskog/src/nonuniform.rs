@@ -10,7 +10,7 @@
 //! pressure of χ_ij (docs/theory.md §2); both models here are built so.
 
 use crate::Error;
-use crate::contact::{moments_sized, pair_polynomial};
+use crate::contact::{ContactModel, MomentFactors, moments_sized, pair_polynomial};
 use crate::linalg::{Lu, Mat, sized};
 use crate::pair::Pairs;
 
@@ -248,7 +248,14 @@ impl Nonuniform {
     fn solve_laplacian<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         let m = s - 1;
-        p.model.chemical_potential_jacobian_sized::<S>(&p.diameter, &p.n, &mut self.dmu);
+        let factors = p.contact.moment_factors();
+        let hessian = match factors {
+            Some(_) => p.model.moment_hessian(moments_sized::<S>(&p.diameter, &p.n)),
+            None => {
+                p.model.chemical_potential_jacobian_sized::<S>(&p.diameter, &p.n, &mut self.dmu);
+                [[0.0; 4]; 4]
+            }
+        };
         let r = p.most_abundant();
         let (n, sigma_d, chi) = (&p.n[..s], &p.sigma_d[..s * s], &p.chi[..s * s]);
         let lap = &mut self.lu.matrix().as_mut_slice()[..m * m];
@@ -258,7 +265,14 @@ impl Nonuniform {
         let species = |ii: usize| if ii == r { s - 1 } else { ii };
         for (ii, row) in lap.chunks_exact_mut(m).enumerate() {
             let i = species(ii);
-            reduced_source_row::<S>(p, &self.dmu, i, &mut rhs[ii * s..(ii + 1) * s]);
+            let rhs_i = &mut rhs[ii * s..(ii + 1) * s];
+            match factors {
+                // d and the exponents k_a of the monomial weights of each model (see
+                // `ContactModel::polynomials`).
+                Some(f) if p.model == ContactModel::Bmcsl => moment_source_row::<S, 3, 3, 2>(p, &hessian, f, i, rhs_i),
+                Some(f) => moment_source_row::<S, 2, 1, 2>(p, &hessian, f, i, rhs_i),
+                None => reduced_source_row::<S>(p, &self.dmu, i, rhs_i),
+            }
             let (sd_i, chi_i) = (&sigma_d[i * s..(i + 1) * s], &chi[i * s..(i + 1) * s]);
             let w = |l: usize| n[l] * sd_i[l] * chi_i[l];
             for (ll, x) in row.iter_mut().enumerate() {
@@ -441,6 +455,48 @@ fn reduced_source_row<const S: usize>(p: &Pairs, dmu: &[f64], i: usize, row: &mu
                 row[j] = c * dmu_i[j] - 2.0 * sd_i[j] * chi_i[j] - chi_term;
             }
         }
+    }
+}
+
+/// Row i of R̃_ij (spec §10.2, as [`reduced_source_row`]) for a built-in contact model in d = D
+/// dimensions, from its moment Hessian `h` and the rank-2 form of ∂χ whose weights w_a,j have the
+/// exponents k_a = (K0, K1), for s = S known at compile time (S = 0: any s). With ∂βμ_i^ex/∂n_j = Σ_b w_b σ_j^b
+/// ([`ContactModel::chemical_potential_coefficients`]) and w_a,j = c_a σ_j^{k_a}, the two sums that
+/// do not involve the pair (i, j) are one polynomial of degree D in σ_j:
+///
+/// R̃_ij = P_i(σ_j) − 2σ_ij^d χ_ij, P_i(x) = Σ_b v_b x^b, v_b = (2/V_d) w_b − Σ_a b_a c_a δ_{b,k_a},
+/// b_a = Σ_l n_l σ_il^d F_a,il
+///
+/// (Horner; only the s − 1 rows i ≠ r of the Laplacian system are evaluated, no s × s Jacobian).
+#[inline(always)]
+fn moment_source_row<const S: usize, const D: usize, const K0: usize, const K1: usize>(
+    p: &Pairs,
+    h: &[[f64; 4]; 4],
+    f: MomentFactors<'_>,
+    i: usize,
+    row: &mut [f64],
+) {
+    let s = sized::<S>(p.s);
+    let c = 2.0 / p.c.v_d;
+    let (n, sigma, row) = (&p.n[..s], &p.diameter[..s], &mut row[..s]);
+    let range = i * s..(i + 1) * s;
+    let (sd_i, chi_i) = (&p.sigma_d[range.clone()], &p.chi[range.clone()]);
+    let (f0, f1) = (&f.dchi_dx[0][range.clone()], &f.dchi_dx[1][range]);
+    let (mut b0, mut b1) = (0.0, 0.0);
+    for l in 0..s {
+        let k = n[l] * sd_i[l];
+        b0 += k * f0[l];
+        b1 += k * f1[l];
+    }
+    let mut v = ContactModel::chemical_potential_coefficients::<D>(h, sigma[i]).map(|w| c * w);
+    debug_assert_eq!(f.monomial.map(|(_, k)| k), [K0, K1]);
+    let [(c0, _), (c1, _)] = f.monomial;
+    v[K0] -= b0 * c0;
+    v[K1] -= b1 * c1;
+    for j in 0..s {
+        let x = sigma[j];
+        let poly = (0..D).rev().fold(v[D], |acc, b| acc * x + v[b]);
+        row[j] = poly - 2.0 * sd_i[j] * chi_i[j];
     }
 }
 
