@@ -497,6 +497,8 @@ pub struct ContactValues {
     weight: [Vec<f64>; 2],
     /// (c_a, k_a) of the monomials w_a(σ) = c_a σ^{k_a}.
     monomial: [(f64, usize); 2],
+    /// The moments M_k = Σ_l n_l σ_l^k (k = 0…3) of the last factored update.
+    moments: [f64; 4],
     /// Whether `dchi_dx`/`weight` describe the current ∂χ (not after [`ContactValues::update_dual`]).
     factored: bool,
     /// Whether `dchi` holds the current ∂χ (not after the crate-internal factored-only update).
@@ -515,6 +517,8 @@ pub struct MomentFactors<'a> {
     pub weight: [&'a [f64]; 2],
     /// (c_a, k_a) with w_a(σ) = c_a σ^{k_a}: `weight[a][k]` = c_a σ_k^{k_a} (k_a ≤ 3).
     pub monomial: [(f64, usize); 2],
+    /// The moments M_k = Σ_l n_l σ_l^k (k = 0…3) the contact values were evaluated at.
+    pub moments: [f64; 4],
 }
 
 impl ContactValues {
@@ -528,6 +532,7 @@ impl ContactValues {
             dchi_dx: [vec![0.0; s * s], vec![0.0; s * s]],
             weight: [vec![0.0; s], vec![0.0; s]],
             monomial: [(0.0, 0); 2],
+            moments: [0.0; 4],
             factored: false,
             tabulated: false,
             n_dual: vec![zero; s],
@@ -559,7 +564,8 @@ impl ContactValues {
     #[inline(always)]
     fn update_moments<const S: usize>(&mut self, model: ContactModel, sigma: &[f64], n: &[f64]) {
         let s = sized::<S>(self.s);
-        let poly = model.polynomials(moments_sized::<S>(sigma, n));
+        self.moments = moments_sized::<S>(sigma, n);
+        let poly = model.polynomials(self.moments);
         let [wa, wb] = &mut self.weight;
         let [(ca, ea), (cb, eb)] = poly.weight;
         self.monomial = poly.weight;
@@ -665,6 +671,7 @@ impl ContactValues {
             dchi_dx: [&self.dchi_dx[0], &self.dchi_dx[1]],
             weight: [&self.weight[0], &self.weight[1]],
             monomial: self.monomial,
+            moments: self.moments,
         })
     }
 

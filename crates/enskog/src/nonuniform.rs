@@ -250,7 +250,7 @@ impl Nonuniform {
         let m = s - 1;
         let factors = p.contact.moment_factors();
         let hessian = match factors {
-            Some(_) => p.model.moment_hessian(moments_sized::<S>(&p.diameter, &p.n)),
+            Some(f) => p.model.moment_hessian(f.moments),
             None => {
                 p.model.chemical_potential_jacobian_sized::<S>(&p.diameter, &p.n, &mut self.dmu);
                 [[0.0; 4]; 4]
@@ -335,8 +335,11 @@ impl Nonuniform {
     fn solve_low_rank<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         let (sigma, n) = (&p.diameter[..s], &p.n[..s]);
-        let moments = moments_sized::<S>(sigma, n);
-        let (c, q) = source_coefficients::<S>(p);
+        let moments = match p.contact.moment_factors() {
+            Some(f) => f.moments,
+            None => moments_sized::<S>(sigma, n),
+        };
+        let (c, q) = source_coefficients(p, moments);
         let z = &mut self.z.as_mut_slice()[..16];
         for (row, q_a) in z.chunks_exact_mut(4).zip(&q) {
             row.copy_from_slice(q_a);
@@ -400,16 +403,16 @@ fn times(c: &[[f64; 4]; 4], m: &[f64; 4]) -> [f64; 4] {
     std::array::from_fn(|a| ((c[a][3] * m[3] + c[a][2] * m[2]) + c[a][1] * m[1]) + c[a][0] * m[0])
 }
 
-/// The monomial coefficients (C, Q) of the I_ijℓ system (see [`Nonuniform::solve_low_rank`]):
+/// The monomial coefficients (C, Q) of the I_ijℓ system (see [`Nonuniform::solve_low_rank`]) at
+/// the moments M = `moments` (those of the contact values when they are factored):
 /// σ_il^d χ_il = Σ_ab σ_i^a C_ab σ_l^b and R̃_ij = Σ_ab σ_i^a Q_ab σ_j^b,
 /// Q = (2/V_d)H − 2C − Σ_a (C_a M) ⊗ c_a e_{k_a} (spec §10.2: R̃_ij = (2/V_d) ∂βμ_i^ex/∂n_j
 /// − 2σ_ij^d χ_ij − Σ_l n_l σ_il^d ∂χ_il/∂n_j, with ∂βμ_i^ex/∂n_j = Σ_ab σ_i^a H_ab σ_j^b and
 /// ∂χ_il/∂n_j = Σ_a (∂χ_il/∂X_a) c_a σ_j^{k_a}). The cancellation of R̃ as φ → 0 then happens
 /// once per coefficient instead of once per pair.
 #[inline(always)]
-fn source_coefficients<const S: usize>(p: &Pairs) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+fn source_coefficients(p: &Pairs, moments: [f64; 4]) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
     let d = p.d.get();
-    let moments = moments_sized::<S>(&p.diameter, &p.n);
     let poly = p.model.polynomials(moments);
     let h = p.model.moment_hessian(moments);
     let c = pair_polynomial(d, &poly.chi);
@@ -572,7 +575,7 @@ mod tests {
                         p.update(&test_densities(d, &sigma, phi, zero), 1.0);
                         // The monomial form of R̃_ij against the per-pair formula of spec §10.2, on the
                         // scale of the terms that cancel in it (R̃ = O(φ²) as φ → 0).
-                        let (_, q) = source_coefficients::<0>(&p);
+                        let (_, q) = source_coefficients(&p, moments_sized::<0>(&p.diameter, &p.n));
                         let direct = reduced_source(&p);
                         let scale = (0..s * s).fold(0.0f64, |m, ij| m.max(2.0 * p.sigma_d[ij] * p.chi[ij]));
                         for i in 0..s {
