@@ -61,24 +61,26 @@ impl ContactValue for Bmcsl {
 
     /// Hessian of ψ in ξ_k = (π/6)M_k (spec §10.2 H_ab, regrouped with the series form of G; y = 1 − ξ₃):
     /// H₀₃ = 1/y, H₁₂ = 3/y, H₁₃ = 3ξ₂/y², H₂₂ = 6ξ₂G, H₂₃ = 3ξ₁/y² + 3ξ₂²G′,
-    /// H₃₃ = ξ₀/y² + 6ξ₁ξ₂/y³ + ξ₂³G″; in the moments, ∂²(βf^ex)/∂M_a∂M_b = (π/6) H_ab.
+    /// H₃₃ = ξ₀/y² + 6ξ₁ξ₂/y³ + ξ₂³G″ = (ξ₀ + 6ξ₁ξ₂/y)/y² + ξ₂³G″ (evaluated with the one
+    /// reciprocal 1/y that G also needs); in the moments, ∂²(βf^ex)/∂M_a∂M_b = (π/6) H_ab.
     #[inline]
     fn moment_hessian(&self, moments: [f64; 4]) -> [[f64; 4]; 4] {
         let c = std::f64::consts::PI / 6.0;
         let [x0, x1, x2, x3] = moments.map(|m| m * c);
-        let y = 1.0 - x3;
-        let (g, g1, g2) = bmcsl_g_derivatives(x3);
+        let iy = 1.0 / (1.0 - x3);
+        let iy2 = iy * iy;
+        let (g, g1, g2) = bmcsl_g_derivatives(x3, iy);
         let mut h = [[0.0; 4]; 4];
         let mut set = |a: usize, b: usize, v: f64| {
             h[a][b] = c * v;
             h[b][a] = c * v;
         };
-        set(0, 3, 1.0 / y);
-        set(1, 2, 3.0 / y);
-        set(1, 3, 3.0 * x2 / (y * y));
+        set(0, 3, iy);
+        set(1, 2, 3.0 * iy);
+        set(1, 3, 3.0 * x2 * iy2);
         set(2, 2, 6.0 * x2 * g);
-        set(2, 3, 3.0 * x1 / (y * y) + 3.0 * x2 * x2 * g1);
-        set(3, 3, x0 / (y * y) + 6.0 * x1 * x2 / (y * y * y) + x2 * x2 * x2 * g2);
+        set(2, 3, 3.0 * x1 * iy2 + 3.0 * x2 * x2 * g1);
+        set(3, 3, (x0 + 6.0 * x1 * x2 * iy) * iy2 + x2 * x2 * x2 * g2);
         h
     }
 }
@@ -132,7 +134,8 @@ static S_SERIES: [[f64; 3]; S_TERMS] = {
     t
 };
 
-/// (G, G′, G″) of [`bmcsl_g`] in plain f64, for the closed-form Hessian, from G = C − R with
+/// (G, G′, G″) of [`bmcsl_g`] in plain f64 at x, given `iy` = 1/(1 − x), for the closed-form
+/// Hessian, from G = C − R with
 /// C(x) = Σ_k (k+2)x^k = 1/y + 1/y² (y = 1 − x; C′ = 1/y² + 2/y³, C″ = 2/y³ + 6/y⁴, exact) and
 /// R(x) = Σ_k x^k/(k+2) = (−ln y − x)/x².
 ///
@@ -143,8 +146,7 @@ static S_SERIES: [[f64; 3]; S_TERMS] = {
 /// S(v) = Σ_k v^k/(2k+3); with v′ = 2T, T′ = 2w³(1 + 3xw), T″ = 12w⁴(1 + 2xw):
 /// R′ = w² + T′S + 2T²S′, R″ = 2w³ + T″S + 6TT′S′ + 4T³S″ (every term positive; v ≤ 1/49, the
 /// series by [`s_series`]).
-fn bmcsl_g_derivatives(x: f64) -> (f64, f64, f64) {
-    let iy = 1.0 / (1.0 - x);
+fn bmcsl_g_derivatives(x: f64, iy: f64) -> (f64, f64, f64) {
     let (iy2, iy3) = (iy * iy, iy * iy * iy);
     let (c, c1, c2) = (iy + iy2, iy2 + 2.0 * iy3, 2.0 * iy3 + 6.0 * iy2 * iy2);
     let (r, r1, r2) = if x < 0.25 {
@@ -843,7 +845,7 @@ mod tests {
         for x in [1e-8, 1e-3, 0.05, 0.2, 0.2499999, 0.25, 0.3, 0.5, 0.7] {
             let reference = if x < 0.25 { long_series } else { bmcsl_g };
             let (g, g1, g2) = num_dual::second_derivative(reference, x);
-            let (h, h1, h2) = bmcsl_g_derivatives(x);
+            let (h, h1, h2) = bmcsl_g_derivatives(x, 1.0 / (1.0 - x));
             for (a, b) in [(h, g), (h1, g1), (h2, g2)] {
                 assert!((a - b).abs() <= 1e-13 * b.abs(), "x={x}: {a} vs {b}");
             }
