@@ -174,7 +174,9 @@ impl Nonuniform {
             for (i, g) in g_j.chunks_exact_mut(s).enumerate() {
                 let a_ij = a[i * s + j];
                 for (l, g) in g.iter_mut().enumerate() {
-                    *g = dchi(j, i * s + l) / chi[i * s + l] + (a_ij - a[l * s + j]);
+                    let dlnchi = dchi(j, i * s + l) / chi[i * s + l];
+                    // I_iij = 0 (resolved at compile time when s is).
+                    *g = if l == i { dlnchi } else { dlnchi + (a_ij - a[l * s + j]) };
                 }
             }
         }
@@ -289,14 +291,13 @@ impl Nonuniform {
         if m == 1 {
             // s = 2: the 1 × 1 system by one division (routing it through `Lu` costs ≈ 110
             // instructions per state in dispatch and call frames).
+            // A zero pivot makes every quotient non-finite (x/0 = ±∞, 0/0 = NaN), so the check of
+            // the results covers it; an infinite one would give finite zeros, hence its own check.
             let pivot = lap[0];
-            if pivot == 0.0 || !pivot.is_finite() {
-                return Err(Error::Singular { system: SYSTEM });
-            }
             for x in rhs.iter_mut() {
                 *x /= pivot;
             }
-            if !crate::linalg::all_finite(rhs) {
+            if !(pivot.is_finite() && crate::linalg::all_finite(rhs)) {
                 return Err(Error::Singular { system: SYSTEM });
             }
         } else {

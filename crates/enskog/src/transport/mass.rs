@@ -154,9 +154,8 @@ impl MassFlux {
         c.solve::<S, S>(lu, operator, -0.5 * zeta0, &mut self.mutual_diffusion, system)?;
         let x = &mut self.mutual_diffusion.as_mut_slice()[..s * s];
         for (x_l, &ml) in x.chunks_exact_mut(s).zip(m) {
-            let inv = 1.0 / ml;
             for v in x_l {
-                *v *= inv;
+                *v /= ml;
             }
         }
         Ok(())
