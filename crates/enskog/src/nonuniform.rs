@@ -126,9 +126,7 @@ impl Nonuniform {
         }
         match p.contact.moment_factors() {
             Some(f) if s < LOW_RANK_FROM => {
-                let (f0, f1) = (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]);
-                let (w0, w1) = (&f.weight[0][..s], &f.weight[1][..s]);
-                self.tabulate::<S>(p, |j, ij| f0[ij] * w0[j] + f1[ij] * w1[j]);
+                self.tabulate_symmetric::<S>(p, f);
                 self.factored = false;
             }
             Some(f) => {
@@ -163,8 +161,8 @@ impl Nonuniform {
     }
 
     /// The table G_ilj = (∂χ_il/∂n_j)/χ_il + a_i^(j) − a_l^(j) (spec §10.2), with
-    /// `dchi(j, i*s + l)` = ∂χ_il/∂n_j (from the ∂χ table of a general contact model, or
-    /// Σ_a F_a,il w_a,j for the built-in ones).
+    /// `dchi(j, i*s + l)` = ∂χ_il/∂n_j from the ∂χ table of a general contact model (the
+    /// built-in ones: [`Nonuniform::tabulate_symmetric`]).
     #[inline(always)]
     fn tabulate<const S: usize>(&mut self, p: &Pairs, dchi: impl Fn(usize, usize) -> f64) {
         let s = sized::<S>(p.s);
@@ -177,6 +175,34 @@ impl Nonuniform {
                     let dlnchi = dchi(j, i * s + l) / chi[i * s + l];
                     // I_iij = 0 (resolved at compile time when s is).
                     *g = if l == i { dlnchi } else { dlnchi + (a_ij - a[l * s + j]) };
+                }
+            }
+        }
+    }
+
+    /// The table of [`Nonuniform::tabulate`] for the built-in contact models, from the rank-2 form
+    /// ∂χ_il/∂n_j = Σ_a F_a,il w_a,j: L_ilj = Σ_a F_a,il w_a,j/χ_il is symmetric in (i, l) (F_a and χ
+    /// are, bit for bit) and I_ilj = a_ij − a_lj antisymmetric, so each unordered pair i < l gives
+    /// G_ilj = L_ilj + d and G_lij = L_ilj − d with d = a_ij − a_lj (the bits of the ordered form:
+    /// a_lj − a_ij = −d exactly), and G_iij = L_iij.
+    #[inline(always)]
+    fn tabulate_symmetric<const S: usize>(&mut self, p: &Pairs, f: MomentFactors<'_>) {
+        let s = sized::<S>(p.s);
+        let (chi, a) = (&p.chi[..s * s], &self.a[..s * s]);
+        let (f0, f1) = (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]);
+        let (w0, w1) = (&f.weight[0][..s], &f.weight[1][..s]);
+        for (j, g_j) in self.gradient[..s * s * s].chunks_exact_mut(s * s).enumerate() {
+            for i in 0..s {
+                for l in i..s {
+                    let il = i * s + l;
+                    let dlnchi = (f0[il] * w0[j] + f1[il] * w1[j]) / chi[il];
+                    if l == i {
+                        g_j[il] = dlnchi;
+                    } else {
+                        let d = a[i * s + j] - a[l * s + j];
+                        g_j[il] = dlnchi + d;
+                        g_j[l * s + i] = dlnchi - d;
+                    }
                 }
             }
         }

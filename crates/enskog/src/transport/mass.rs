@@ -231,13 +231,14 @@ impl Constraint {
                 return Ok(());
             }
             2 => {
+                // A zero pivot leaves no quotient finite (x/0 = ±∞, 0/0 = NaN): the check of the
+                // results covers it.
                 let pivot = operator.as_slice()[0] + shift;
-                let inv = 1.0 / pivot;
                 let y = &mut b.as_mut_slice()[..cols];
                 for x in y.iter_mut() {
-                    *x *= inv;
+                    *x /= pivot;
                 }
-                if pivot == 0.0 || !crate::linalg::all_finite(y) {
+                if !crate::linalg::all_finite(y) {
                     return Err(Error::Singular { system });
                 }
             }
