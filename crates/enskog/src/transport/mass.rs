@@ -231,14 +231,13 @@ impl Constraint {
                 return Ok(());
             }
             2 => {
-                // A zero pivot leaves no quotient finite (x/0 = ±∞, 0/0 = NaN): the check of the
-                // results covers it.
                 let pivot = operator.as_slice()[0] + shift;
+                let inv = 1.0 / pivot;
                 let y = &mut b.as_mut_slice()[..cols];
                 for x in y.iter_mut() {
-                    *x /= pivot;
+                    *x *= inv;
                 }
-                if !crate::linalg::all_finite(y) {
+                if pivot == 0.0 || !crate::linalg::all_finite(y) {
                     return Err(Error::Singular { system });
                 }
             }
