@@ -568,18 +568,30 @@ impl ContactValues {
         let s = sized::<S>(self.s);
         self.moments = moments_sized::<S>(sigma, n);
         let poly = model.polynomials(self.moments);
-        let [wa, wb] = &mut self.weight;
-        let [(ca, ea), (cb, eb)] = poly.weight;
         self.monomial = poly.weight;
-        for ((wa, wb), &x) in wa[..s].iter_mut().zip(&mut wb[..s]).zip(&sigma[..s]) {
-            let p = [1.0, x, x * x, x * x * x];
-            *wa = ca * p[ea];
-            *wb = cb * p[eb];
+        // The exponents k_a of each model's weights (see `ContactModel::polynomials`) at compile time.
+        match model {
+            ContactModel::Bmcsl => self.fill_weights::<S, 3, 2>(sigma),
+            ContactModel::JenkinsMancini => self.fill_weights::<S, 1, 2>(sigma),
         }
         let [fa, fb] = &mut self.dchi_dx;
         let out = [&mut self.chi[..s * s], &mut fa[..s * s], &mut fb[..s * s]];
         pairwise_sized::<S>(sigma, out, |d_ij| poly.at(d_ij));
         self.factored = true;
+    }
+
+    /// w_a(σ_k) = c_a σ_k^{k_a} from `self.monomial`, whose exponents are (K0, K1).
+    #[inline(always)]
+    fn fill_weights<const S: usize, const K0: usize, const K1: usize>(&mut self, sigma: &[f64]) {
+        let s = sized::<S>(self.s);
+        let [(ca, ka), (cb, kb)] = self.monomial;
+        debug_assert_eq!((ka, kb), (K0, K1));
+        let [wa, wb] = &mut self.weight;
+        for ((wa, wb), &x) in wa[..s].iter_mut().zip(&mut wb[..s]).zip(&sigma[..s]) {
+            let p = [1.0, x, x * x, x * x * x];
+            *wa = ca * p[K0];
+            *wb = cb * p[K1];
+        }
     }
 
     /// ∂χ_ij/∂n_k = Σ_a ∂χ_ij/∂X_a · w_a(σ_k) into the full table, one s × s block per k.
