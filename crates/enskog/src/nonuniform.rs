@@ -272,7 +272,9 @@ impl Nonuniform {
     /// a_i^(j) of Σ_l W_il (a_i − a_l) = R̃_ij, W_il = n_l σ_il^d χ_il, into `self.a`. The free
     /// constant is fixed by a_r = 0 for the most abundant species r, whose (dependent) equation is
     /// dropped: the remaining (s−1) × (s−1) system in a_{i≠r} is solved for all j with one
-    /// factorisation (for s = 2 a division: the MFIX binary formula).
+    /// factorisation (for s = 2 a division: the MFIX binary formula). Only the s − 1 source rows
+    /// i ≠ r are evaluated: for the built-in contact models straight from the moment Hessian
+    /// ([`moment_source_row`]), otherwise from the s × s Jacobian ∂βμ_i^ex/∂n_j.
     fn solve_laplacian<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         let m = s - 1;
