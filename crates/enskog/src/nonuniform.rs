@@ -362,19 +362,29 @@ impl Nonuniform {
     ///
     /// one 4 × 4 system. τ = (Mᵀ C M)/M₀² moves the gauge eigenvalue of I − C'S to ≈ 1.
     fn solve_low_rank<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
+        match p.d.get() {
+            3 => self.solve_low_rank_in::<S, 3>(p),
+            _ => self.solve_low_rank_in::<S, 2>(p),
+        }
+    }
+
+    /// [`Nonuniform::solve_low_rank`] in d = D dimensions (the zero pattern of the 4 × 4 pair
+    /// coefficients, [`pair_support`], at compile time).
+    #[inline(always)]
+    fn solve_low_rank_in<const S: usize, const D: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         let (sigma, n) = (&p.diameter[..s], &p.n[..s]);
         let moments = match p.contact.moment_factors() {
             Some(f) => f.moments,
             None => moments_sized::<S>(sigma, n),
         };
-        let (c, q) = source_coefficients(p, moments);
+        let (c, q) = source_coefficients::<D>(p, moments);
         let z = &mut self.z.as_mut_slice()[..16];
         for (row, q_a) in z.chunks_exact_mut(4).zip(&q) {
             row.copy_from_slice(q_a);
         }
         // d_i = Σ_a σ_i^a (CM)_a, and the power sums t_k = Σ_i n_i σ_i^k/d_i of S_ab = t_(a+b).
-        let cm = times(&c, &moments);
+        let cm = times::<D>(&c, &moments);
         let inv_d = &mut self.inv_d[..s];
         let mut t = [0.0; 7];
         for ((inv, &x), &n_i) in inv_d.iter_mut().zip(sigma).zip(n) {
@@ -391,7 +401,10 @@ impl Nonuniform {
         let lhs = &mut self.lu4.matrix().as_mut_slice()[..16];
         for a in 0..4 {
             for b in 0..4 {
-                let cs: f64 = (0..4).map(|k| c_gauge[a][k] * t[k + b]).sum();
+                // C′ = C − τe₀e₀ᵀ: the support of C and (0, 0).
+                let cs = (0..4)
+                    .filter(|&k| pair_support(D, a, k) || a + k == 0)
+                    .fold(0.0, |cs, k| cs + c_gauge[a][k] * t[k + b]);
                 lhs[a * 4 + b] = f64::from(u8::from(a == b)) - cs;
             }
         }
@@ -426,10 +439,18 @@ impl Nonuniform {
     }
 }
 
-/// M ↦ C M for a 4 × 4 C.
+/// Whether C_ab of [`pair_polynomial`] in d dimensions can be non-zero: d ≤ a + b ≤ 2d − 1 and
+/// a, b ≤ d (C_ab = c_k binom(d−k, a−k)/2^(d−k) with k = a + b − d in 0…d−1).
 #[inline(always)]
-fn times(c: &[[f64; 4]; 4], m: &[f64; 4]) -> [f64; 4] {
-    std::array::from_fn(|a| ((c[a][3] * m[3] + c[a][2] * m[2]) + c[a][1] * m[1]) + c[a][0] * m[0])
+const fn pair_support(d: usize, a: usize, b: usize) -> bool {
+    a + b >= d && a + b < 2 * d && a <= d && b <= d
+}
+
+/// M ↦ C M for a 4 × 4 C of [`pair_polynomial`] in d = D dimensions, summing its support only
+/// (from b = 3 down, the order of the dense form).
+#[inline(always)]
+fn times<const D: usize>(c: &[[f64; 4]; 4], m: &[f64; 4]) -> [f64; 4] {
+    std::array::from_fn(|a| (0..4).rev().filter(|&b| pair_support(D, a, b)).fold(0.0, |x, b| x + c[a][b] * m[b]))
 }
 
 /// The monomial coefficients (C, Q) of the I_ijℓ system (see [`Nonuniform::solve_low_rank`]) at
@@ -440,15 +461,16 @@ fn times(c: &[[f64; 4]; 4], m: &[f64; 4]) -> [f64; 4] {
 /// ∂χ_il/∂n_j = Σ_a (∂χ_il/∂X_a) c_a σ_j^{k_a}). The cancellation of R̃ as φ → 0 then happens
 /// once per coefficient instead of once per pair.
 #[inline(always)]
-fn source_coefficients(p: &Pairs, moments: [f64; 4]) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
-    let d = p.d.get();
+fn source_coefficients<const D: usize>(p: &Pairs, moments: [f64; 4]) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+    debug_assert_eq!(p.d.get(), D);
+    let d = D;
     let poly = p.model.polynomials(moments);
     let h = p.model.moment_hessian(moments);
     let c = pair_polynomial(d, &poly.chi);
     let cv = 2.0 / p.c.v_d;
     let mut q: [[f64; 4]; 4] = std::array::from_fn(|a| std::array::from_fn(|b| cv * h[a][b] - 2.0 * c[a][b]));
     for (f, &(w, k)) in poly.dchi_dx.iter().zip(&poly.weight) {
-        let cm_a = times(&pair_polynomial(d, f), &moments);
+        let cm_a = times::<D>(&pair_polynomial(d, f), &moments);
         for (q_a, cm) in q.iter_mut().zip(cm_a) {
             q_a[k] -= w * cm;
         }
@@ -604,7 +626,11 @@ mod tests {
                         p.update(&test_densities(d, &sigma, phi, zero), 1.0);
                         // The monomial form of R̃_ij against the per-pair formula of spec §10.2, on the
                         // scale of the terms that cancel in it (R̃ = O(φ²) as φ → 0).
-                        let (_, q) = source_coefficients(&p, moments_sized::<0>(&p.diameter, &p.n));
+                        let moments = moments_sized::<0>(&p.diameter, &p.n);
+                        let (_, q) = match d {
+                            Dimension::Three => source_coefficients::<3>(&p, moments),
+                            Dimension::Two => source_coefficients::<2>(&p, moments),
+                        };
                         let direct = reduced_source(&p);
                         let scale = (0..s * s).fold(0.0f64, |m, ij| m.max(2.0 * p.sigma_d[ij] * p.chi[ij]));
                         for i in 0..s {
