@@ -317,10 +317,13 @@ fn pairwise_sized<const S: usize>(sigma: &[f64], out: [&mut [f64]; 3], f: impl F
                 r2[j] = v[2];
             }
         } else {
-            for (j, &s_j) in sigma.iter().enumerate().skip(i) {
+            for j in i..s {
+                let s_j = sigma[j];
                 let [v0, v1, v2] = f(2.0 * s_i * s_j / (s_i + s_j));
-                for ij in [i * s + j, j * s + i] {
-                    (o0[ij], o1[ij], o2[ij]) = (v0, v1, v2);
+                let (ij, ji) = (i * s + j, j * s + i);
+                (o0[ij], o1[ij], o2[ij]) = (v0, v1, v2);
+                if j != i {
+                    (o0[ji], o1[ji], o2[ji]) = (v0, v1, v2);
                 }
             }
         }
