@@ -61,24 +61,26 @@ impl ContactValue for Bmcsl {
 
     /// Hessian of ψ in ξ_k = (π/6)M_k (spec §10.2 H_ab, regrouped with the series form of G; y = 1 − ξ₃):
     /// H₀₃ = 1/y, H₁₂ = 3/y, H₁₃ = 3ξ₂/y², H₂₂ = 6ξ₂G, H₂₃ = 3ξ₁/y² + 3ξ₂²G′,
-    /// H₃₃ = ξ₀/y² + 6ξ₁ξ₂/y³ + ξ₂³G″; in the moments, ∂²(βf^ex)/∂M_a∂M_b = (π/6) H_ab.
+    /// H₃₃ = ξ₀/y² + 6ξ₁ξ₂/y³ + ξ₂³G″ = (ξ₀ + 6ξ₁ξ₂/y)/y² + ξ₂³G″ (evaluated with the one
+    /// reciprocal 1/y that G also needs); in the moments, ∂²(βf^ex)/∂M_a∂M_b = (π/6) H_ab.
     #[inline]
     fn moment_hessian(&self, moments: [f64; 4]) -> [[f64; 4]; 4] {
         let c = std::f64::consts::PI / 6.0;
         let [x0, x1, x2, x3] = moments.map(|m| m * c);
-        let y = 1.0 - x3;
-        let (g, g1, g2) = bmcsl_g_derivatives(x3);
+        let iy = 1.0 / (1.0 - x3);
+        let iy2 = iy * iy;
+        let (g, g1, g2) = bmcsl_g_derivatives(x3, iy);
         let mut h = [[0.0; 4]; 4];
         let mut set = |a: usize, b: usize, v: f64| {
             h[a][b] = c * v;
             h[b][a] = c * v;
         };
-        set(0, 3, 1.0 / y);
-        set(1, 2, 3.0 / y);
-        set(1, 3, 3.0 * x2 / (y * y));
+        set(0, 3, iy);
+        set(1, 2, 3.0 * iy);
+        set(1, 3, 3.0 * x2 * iy2);
         set(2, 2, 6.0 * x2 * g);
-        set(2, 3, 3.0 * x1 / (y * y) + 3.0 * x2 * x2 * g1);
-        set(3, 3, x0 / (y * y) + 6.0 * x1 * x2 / (y * y * y) + x2 * x2 * x2 * g2);
+        set(2, 3, 3.0 * x1 * iy2 + 3.0 * x2 * x2 * g1);
+        set(3, 3, (x0 + 6.0 * x1 * x2 * iy) * iy2 + x2 * x2 * x2 * g2);
         h
     }
 }
@@ -132,7 +134,8 @@ static S_SERIES: [[f64; 3]; S_TERMS] = {
     t
 };
 
-/// (G, G′, G″) of [`bmcsl_g`] in plain f64, for the closed-form Hessian, from G = C − R with
+/// (G, G′, G″) of [`bmcsl_g`] in plain f64 at x, given `iy` = 1/(1 − x), for the closed-form
+/// Hessian, from G = C − R with
 /// C(x) = Σ_k (k+2)x^k = 1/y + 1/y² (y = 1 − x; C′ = 1/y² + 2/y³, C″ = 2/y³ + 6/y⁴, exact) and
 /// R(x) = Σ_k x^k/(k+2) = (−ln y − x)/x².
 ///
@@ -143,8 +146,7 @@ static S_SERIES: [[f64; 3]; S_TERMS] = {
 /// S(v) = Σ_k v^k/(2k+3); with v′ = 2T, T′ = 2w³(1 + 3xw), T″ = 12w⁴(1 + 2xw):
 /// R′ = w² + T′S + 2T²S′, R″ = 2w³ + T″S + 6TT′S′ + 4T³S″ (every term positive; v ≤ 1/49, the
 /// series by [`s_series`]).
-fn bmcsl_g_derivatives(x: f64) -> (f64, f64, f64) {
-    let iy = 1.0 / (1.0 - x);
+fn bmcsl_g_derivatives(x: f64, iy: f64) -> (f64, f64, f64) {
     let (iy2, iy3) = (iy * iy, iy * iy * iy);
     let (c, c1, c2) = (iy + iy2, iy2 + 2.0 * iy3, 2.0 * iy3 + 6.0 * iy2 * iy2);
     let (r, r1, r2) = if x < 0.25 {
@@ -315,10 +317,13 @@ fn pairwise_sized<const S: usize>(sigma: &[f64], out: [&mut [f64]; 3], f: impl F
                 r2[j] = v[2];
             }
         } else {
-            for (j, &s_j) in sigma.iter().enumerate().skip(i) {
+            for j in i..s {
+                let s_j = sigma[j];
                 let [v0, v1, v2] = f(2.0 * s_i * s_j / (s_i + s_j));
-                for ij in [i * s + j, j * s + i] {
-                    (o0[ij], o1[ij], o2[ij]) = (v0, v1, v2);
+                let (ij, ji) = (i * s + j, j * s + i);
+                (o0[ij], o1[ij], o2[ij]) = (v0, v1, v2);
+                if j != i {
+                    (o0[ji], o1[ji], o2[ji]) = (v0, v1, v2);
                 }
             }
         }
@@ -390,7 +395,7 @@ impl ContactModel {
 
     /// The closed-form moment Hessian H_ab = ∂²(βf^ex)/∂M_a∂M_b of the model
     /// ([`ContactValue::moment_hessian`]).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn moment_hessian(self, moments: [f64; 4]) -> [[f64; 4]; 4] {
         match self {
             Self::Bmcsl => Bmcsl.moment_hessian(moments),
@@ -418,6 +423,18 @@ impl ContactModel {
                 *o = ((w[3] * s_l + w[2]) * s_l + w[1]) * s_l + w[0];
             }
         }
+    }
+
+    /// The coefficients w_b = Σ_a σ_i^a H_ab (b = 0…3) of ∂βμ_i^ex/∂n_ℓ = Σ_b w_b σ_ℓ^b for a
+    /// species of diameter `x = σ_i`, from the moment Hessian `h` of a built-in model in d = D
+    /// dimensions. Both free energies are sums of products of moments M_a M_b (and M_a) with
+    /// functions of φ, with every pair a + b ≥ d and a, b ≤ d (BMCSL: ξ₀, ξ₁ξ₂, ξ₂³ against ξ₃;
+    /// Jenkins–Mancini: M₀, M₁² against M₂), so H_ab = 0 for a + b < d and for a or b > d
+    /// ([`ContactValue::moment_hessian`]); those terms are skipped (w_b = 0 for b > d).
+    #[inline(always)]
+    pub(crate) fn chemical_potential_coefficients<const D: usize>(h: &[[f64; 4]; 4], x: f64) -> [f64; 4] {
+        let p = [1.0, x, x * x, x * x * x];
+        std::array::from_fn(|b| if b > D { 0.0 } else { (D - b..=D).map(|a| p[a] * h[a][b]).sum() })
     }
 
     /// χ_ij, ∂χ_ij/∂X_a and w_a(σ_l) = ∂X_a/∂n_l of the built-in models as polynomials in
@@ -485,6 +502,8 @@ pub struct ContactValues {
     weight: [Vec<f64>; 2],
     /// (c_a, k_a) of the monomials w_a(σ) = c_a σ^{k_a}.
     monomial: [(f64, usize); 2],
+    /// The moments M_k = Σ_l n_l σ_l^k (k = 0…3) of the last factored update.
+    moments: [f64; 4],
     /// Whether `dchi_dx`/`weight` describe the current ∂χ (not after [`ContactValues::update_dual`]).
     factored: bool,
     /// Whether `dchi` holds the current ∂χ (not after the crate-internal factored-only update).
@@ -503,6 +522,8 @@ pub struct MomentFactors<'a> {
     pub weight: [&'a [f64]; 2],
     /// (c_a, k_a) with w_a(σ) = c_a σ^{k_a}: `weight[a][k]` = c_a σ_k^{k_a} (k_a ≤ 3).
     pub monomial: [(f64, usize); 2],
+    /// The moments M_k = Σ_l n_l σ_l^k (k = 0…3) the contact values were evaluated at.
+    pub moments: [f64; 4],
 }
 
 impl ContactValues {
@@ -516,6 +537,7 @@ impl ContactValues {
             dchi_dx: [vec![0.0; s * s], vec![0.0; s * s]],
             weight: [vec![0.0; s], vec![0.0; s]],
             monomial: [(0.0, 0); 2],
+            moments: [0.0; 4],
             factored: false,
             tabulated: false,
             n_dual: vec![zero; s],
@@ -547,19 +569,32 @@ impl ContactValues {
     #[inline(always)]
     fn update_moments<const S: usize>(&mut self, model: ContactModel, sigma: &[f64], n: &[f64]) {
         let s = sized::<S>(self.s);
-        let poly = model.polynomials(moments_sized::<S>(sigma, n));
-        let [wa, wb] = &mut self.weight;
-        let [(ca, ea), (cb, eb)] = poly.weight;
+        self.moments = moments_sized::<S>(sigma, n);
+        let poly = model.polynomials(self.moments);
         self.monomial = poly.weight;
-        for ((wa, wb), &x) in wa[..s].iter_mut().zip(&mut wb[..s]).zip(&sigma[..s]) {
-            let p = [1.0, x, x * x, x * x * x];
-            *wa = ca * p[ea];
-            *wb = cb * p[eb];
+        // The exponents k_a of each model's weights (see `ContactModel::polynomials`) at compile time.
+        match model {
+            ContactModel::Bmcsl => self.fill_weights::<S, 3, 2>(sigma),
+            ContactModel::JenkinsMancini => self.fill_weights::<S, 1, 2>(sigma),
         }
         let [fa, fb] = &mut self.dchi_dx;
         let out = [&mut self.chi[..s * s], &mut fa[..s * s], &mut fb[..s * s]];
         pairwise_sized::<S>(sigma, out, |d_ij| poly.at(d_ij));
         self.factored = true;
+    }
+
+    /// w_a(σ_k) = c_a σ_k^{k_a} from `self.monomial`, whose exponents are (K0, K1).
+    #[inline(always)]
+    fn fill_weights<const S: usize, const K0: usize, const K1: usize>(&mut self, sigma: &[f64]) {
+        let s = sized::<S>(self.s);
+        let [(ca, ka), (cb, kb)] = self.monomial;
+        debug_assert_eq!((ka, kb), (K0, K1));
+        let [wa, wb] = &mut self.weight;
+        for ((wa, wb), &x) in wa[..s].iter_mut().zip(&mut wb[..s]).zip(&sigma[..s]) {
+            let p = [1.0, x, x * x, x * x * x];
+            *wa = ca * p[K0];
+            *wb = cb * p[K1];
+        }
     }
 
     /// ∂χ_ij/∂n_k = Σ_a ∂χ_ij/∂X_a · w_a(σ_k) into the full table, one s × s block per k.
@@ -653,6 +688,7 @@ impl ContactValues {
             dchi_dx: [&self.dchi_dx[0], &self.dchi_dx[1]],
             weight: [&self.weight[0], &self.weight[1]],
             monomial: self.monomial,
+            moments: self.moments,
         })
     }
 
@@ -824,7 +860,7 @@ mod tests {
         for x in [1e-8, 1e-3, 0.05, 0.2, 0.2499999, 0.25, 0.3, 0.5, 0.7] {
             let reference = if x < 0.25 { long_series } else { bmcsl_g };
             let (g, g1, g2) = num_dual::second_derivative(reference, x);
-            let (h, h1, h2) = bmcsl_g_derivatives(x);
+            let (h, h1, h2) = bmcsl_g_derivatives(x, 1.0 / (1.0 - x));
             for (a, b) in [(h, g), (h1, g1), (h2, g2)] {
                 assert!((a - b).abs() <= 1e-13 * b.abs(), "x={x}: {a} vs {b}");
             }
@@ -848,6 +884,15 @@ mod tests {
                     }
                 };
                 let n: Vec<f64> = base.iter().map(|x| x * scale / c).collect();
+                // The zero pattern `chemical_potential_coefficients` skips: H_ab = 0 for a + b < d
+                // and for a or b > d.
+                let d = model.dimension().get();
+                let h = model.moment_hessian(moments_sized::<0>(&sigma, &n));
+                for (a, b) in (0..4).flat_map(|a| (0..4).map(move |b| (a, b))) {
+                    if a + b < d || a.max(b) > d {
+                        assert_eq!(h[a][b], 0.0, "{model:?}: H_{a}{b}");
+                    }
+                }
                 let reference = model.chemical_potential_jacobian(&sigma, &n);
                 let mut fast = vec![0.0; 16];
                 model.chemical_potential_jacobian_into(&sigma, &n, &mut fast);

@@ -10,7 +10,7 @@
 //! pressure of χ_ij (docs/theory.md §2); both models here are built so.
 
 use crate::Error;
-use crate::contact::{moments_sized, pair_polynomial};
+use crate::contact::{ContactModel, MomentFactors, moments_sized, pair_polynomial};
 use crate::linalg::{Lu, Mat, sized};
 use crate::pair::Pairs;
 
@@ -126,9 +126,7 @@ impl Nonuniform {
         }
         match p.contact.moment_factors() {
             Some(f) if s < LOW_RANK_FROM => {
-                let (f0, f1) = (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]);
-                let (w0, w1) = (&f.weight[0][..s], &f.weight[1][..s]);
-                self.tabulate::<S>(p, |j, ij| f0[ij] * w0[j] + f1[ij] * w1[j]);
+                self.tabulate_symmetric::<S>(p, f);
                 self.factored = false;
             }
             Some(f) => {
@@ -163,8 +161,8 @@ impl Nonuniform {
     }
 
     /// The table G_ilj = (∂χ_il/∂n_j)/χ_il + a_i^(j) − a_l^(j) (spec §10.2), with
-    /// `dchi(j, i*s + l)` = ∂χ_il/∂n_j (from the ∂χ table of a general contact model, or
-    /// Σ_a F_a,il w_a,j for the built-in ones).
+    /// `dchi(j, i*s + l)` = ∂χ_il/∂n_j from the ∂χ table of a general contact model (the
+    /// built-in ones: [`Nonuniform::tabulate_symmetric`]).
     #[inline(always)]
     fn tabulate<const S: usize>(&mut self, p: &Pairs, dchi: impl Fn(usize, usize) -> f64) {
         let s = sized::<S>(p.s);
@@ -174,7 +172,37 @@ impl Nonuniform {
             for (i, g) in g_j.chunks_exact_mut(s).enumerate() {
                 let a_ij = a[i * s + j];
                 for (l, g) in g.iter_mut().enumerate() {
-                    *g = dchi(j, i * s + l) / chi[i * s + l] + (a_ij - a[l * s + j]);
+                    let dlnchi = dchi(j, i * s + l) / chi[i * s + l];
+                    // I_iij = 0 (resolved at compile time when s is).
+                    *g = if l == i { dlnchi } else { dlnchi + (a_ij - a[l * s + j]) };
+                }
+            }
+        }
+    }
+
+    /// The table of [`Nonuniform::tabulate`] for the built-in contact models, from the rank-2 form
+    /// ∂χ_il/∂n_j = Σ_a F_a,il w_a,j: L_ilj = Σ_a F_a,il w_a,j/χ_il is symmetric in (i, l) (F_a and χ
+    /// are, bit for bit) and I_ilj = a_ij − a_lj antisymmetric, so each unordered pair i < l gives
+    /// G_ilj = L_ilj + d and G_lij = L_ilj − d with d = a_ij − a_lj (the bits of the ordered form:
+    /// a_lj − a_ij = −d exactly), and G_iij = L_iij.
+    #[inline(always)]
+    fn tabulate_symmetric<const S: usize>(&mut self, p: &Pairs, f: MomentFactors<'_>) {
+        let s = sized::<S>(p.s);
+        let (chi, a) = (&p.chi[..s * s], &self.a[..s * s]);
+        let (f0, f1) = (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]);
+        let (w0, w1) = (&f.weight[0][..s], &f.weight[1][..s]);
+        for (j, g_j) in self.gradient[..s * s * s].chunks_exact_mut(s * s).enumerate() {
+            for i in 0..s {
+                for l in i..s {
+                    let il = i * s + l;
+                    let dlnchi = (f0[il] * w0[j] + f1[il] * w1[j]) / chi[il];
+                    if l == i {
+                        g_j[il] = dlnchi;
+                    } else {
+                        let d = a[i * s + j] - a[l * s + j];
+                        g_j[il] = dlnchi + d;
+                        g_j[l * s + i] = dlnchi - d;
+                    }
                 }
             }
         }
@@ -244,11 +272,20 @@ impl Nonuniform {
     /// a_i^(j) of Σ_l W_il (a_i − a_l) = R̃_ij, W_il = n_l σ_il^d χ_il, into `self.a`. The free
     /// constant is fixed by a_r = 0 for the most abundant species r, whose (dependent) equation is
     /// dropped: the remaining (s−1) × (s−1) system in a_{i≠r} is solved for all j with one
-    /// factorisation (for s = 2 a division: the MFIX binary formula).
+    /// factorisation (for s = 2 a division: the MFIX binary formula). Only the s − 1 source rows
+    /// i ≠ r are evaluated: for the built-in contact models straight from the moment Hessian
+    /// ([`moment_source_row`]), otherwise from the s × s Jacobian ∂βμ_i^ex/∂n_j.
     fn solve_laplacian<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         let m = s - 1;
-        p.model.chemical_potential_jacobian_sized::<S>(&p.diameter, &p.n, &mut self.dmu);
+        let factors = p.contact.moment_factors();
+        let hessian = match factors {
+            Some(f) => p.model.moment_hessian(f.moments),
+            None => {
+                p.model.chemical_potential_jacobian_sized::<S>(&p.diameter, &p.n, &mut self.dmu);
+                [[0.0; 4]; 4]
+            }
+        };
         let r = p.most_abundant();
         let (n, sigma_d, chi) = (&p.n[..s], &p.sigma_d[..s * s], &p.chi[..s * s]);
         let lap = &mut self.lu.matrix().as_mut_slice()[..m * m];
@@ -258,7 +295,14 @@ impl Nonuniform {
         let species = |ii: usize| if ii == r { s - 1 } else { ii };
         for (ii, row) in lap.chunks_exact_mut(m).enumerate() {
             let i = species(ii);
-            reduced_source_row::<S>(p, &self.dmu, i, &mut rhs[ii * s..(ii + 1) * s]);
+            let rhs_i = &mut rhs[ii * s..(ii + 1) * s];
+            match factors {
+                // d and the exponents k_a of the monomial weights of each model (see
+                // `ContactModel::polynomials`).
+                Some(f) if p.model == ContactModel::Bmcsl => moment_source_row::<S, 3, 3, 2>(p, &hessian, f, i, rhs_i),
+                Some(f) => moment_source_row::<S, 2, 1, 2>(p, &hessian, f, i, rhs_i),
+                None => reduced_source_row::<S>(p, &self.dmu, i, rhs_i),
+            }
             let (sd_i, chi_i) = (&sigma_d[i * s..(i + 1) * s], &chi[i * s..(i + 1) * s]);
             let w = |l: usize| n[l] * sd_i[l] * chi_i[l];
             for (ll, x) in row.iter_mut().enumerate() {
@@ -275,14 +319,13 @@ impl Nonuniform {
         if m == 1 {
             // s = 2: the 1 × 1 system by one division (routing it through `Lu` costs ≈ 110
             // instructions per state in dispatch and call frames).
+            // A zero pivot makes every quotient non-finite (x/0 = ±∞, 0/0 = NaN), so the check of
+            // the results covers it; an infinite one would give finite zeros, hence its own check.
             let pivot = lap[0];
-            if pivot == 0.0 || !pivot.is_finite() {
-                return Err(Error::Singular { system: SYSTEM });
-            }
             for x in rhs.iter_mut() {
                 *x /= pivot;
             }
-            if !crate::linalg::all_finite(rhs) {
+            if !(pivot.is_finite() && crate::linalg::all_finite(rhs)) {
                 return Err(Error::Singular { system: SYSTEM });
             }
         } else {
@@ -319,16 +362,29 @@ impl Nonuniform {
     ///
     /// one 4 × 4 system. τ = (Mᵀ C M)/M₀² moves the gauge eigenvalue of I − C'S to ≈ 1.
     fn solve_low_rank<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
+        match p.d.get() {
+            3 => self.solve_low_rank_in::<S, 3>(p),
+            _ => self.solve_low_rank_in::<S, 2>(p),
+        }
+    }
+
+    /// [`Nonuniform::solve_low_rank`] in d = D dimensions (the zero pattern of the 4 × 4 pair
+    /// coefficients, [`pair_support`], at compile time).
+    #[inline(always)]
+    fn solve_low_rank_in<const S: usize, const D: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         let (sigma, n) = (&p.diameter[..s], &p.n[..s]);
-        let moments = moments_sized::<S>(sigma, n);
-        let (c, q) = source_coefficients::<S>(p);
+        let moments = match p.contact.moment_factors() {
+            Some(f) => f.moments,
+            None => moments_sized::<S>(sigma, n),
+        };
+        let (c, q) = source_coefficients::<D>(p, moments);
         let z = &mut self.z.as_mut_slice()[..16];
         for (row, q_a) in z.chunks_exact_mut(4).zip(&q) {
             row.copy_from_slice(q_a);
         }
         // d_i = Σ_a σ_i^a (CM)_a, and the power sums t_k = Σ_i n_i σ_i^k/d_i of S_ab = t_(a+b).
-        let cm = times(&c, &moments);
+        let cm = times::<D>(&c, &moments);
         let inv_d = &mut self.inv_d[..s];
         let mut t = [0.0; 7];
         for ((inv, &x), &n_i) in inv_d.iter_mut().zip(sigma).zip(n) {
@@ -345,7 +401,10 @@ impl Nonuniform {
         let lhs = &mut self.lu4.matrix().as_mut_slice()[..16];
         for a in 0..4 {
             for b in 0..4 {
-                let cs: f64 = (0..4).map(|k| c_gauge[a][k] * t[k + b]).sum();
+                // C′ = C − τe₀e₀ᵀ: the support of C and (0, 0).
+                let cs = (0..4)
+                    .filter(|&k| pair_support(D, a, k) || a + k == 0)
+                    .fold(0.0, |cs, k| cs + c_gauge[a][k] * t[k + b]);
                 lhs[a * 4 + b] = f64::from(u8::from(a == b)) - cs;
             }
         }
@@ -380,29 +439,38 @@ impl Nonuniform {
     }
 }
 
-/// M ↦ C M for a 4 × 4 C.
+/// Whether C_ab of [`pair_polynomial`] in d dimensions can be non-zero: d ≤ a + b ≤ 2d − 1 and
+/// a, b ≤ d (C_ab = c_k binom(d−k, a−k)/2^(d−k) with k = a + b − d in 0…d−1).
 #[inline(always)]
-fn times(c: &[[f64; 4]; 4], m: &[f64; 4]) -> [f64; 4] {
-    std::array::from_fn(|a| ((c[a][3] * m[3] + c[a][2] * m[2]) + c[a][1] * m[1]) + c[a][0] * m[0])
+const fn pair_support(d: usize, a: usize, b: usize) -> bool {
+    a + b >= d && a + b < 2 * d && a <= d && b <= d
 }
 
-/// The monomial coefficients (C, Q) of the I_ijℓ system (see [`Nonuniform::solve_low_rank`]):
+/// M ↦ C M for a 4 × 4 C of [`pair_polynomial`] in d = D dimensions, summing its support only
+/// (from b = 3 down, the order of the dense form).
+#[inline(always)]
+fn times<const D: usize>(c: &[[f64; 4]; 4], m: &[f64; 4]) -> [f64; 4] {
+    std::array::from_fn(|a| (0..4).rev().filter(|&b| pair_support(D, a, b)).fold(0.0, |x, b| x + c[a][b] * m[b]))
+}
+
+/// The monomial coefficients (C, Q) of the I_ijℓ system (see [`Nonuniform::solve_low_rank`]) at
+/// the moments M = `moments` (those of the contact values when they are factored):
 /// σ_il^d χ_il = Σ_ab σ_i^a C_ab σ_l^b and R̃_ij = Σ_ab σ_i^a Q_ab σ_j^b,
 /// Q = (2/V_d)H − 2C − Σ_a (C_a M) ⊗ c_a e_{k_a} (spec §10.2: R̃_ij = (2/V_d) ∂βμ_i^ex/∂n_j
 /// − 2σ_ij^d χ_ij − Σ_l n_l σ_il^d ∂χ_il/∂n_j, with ∂βμ_i^ex/∂n_j = Σ_ab σ_i^a H_ab σ_j^b and
 /// ∂χ_il/∂n_j = Σ_a (∂χ_il/∂X_a) c_a σ_j^{k_a}). The cancellation of R̃ as φ → 0 then happens
 /// once per coefficient instead of once per pair.
 #[inline(always)]
-fn source_coefficients<const S: usize>(p: &Pairs) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
-    let d = p.d.get();
-    let moments = moments_sized::<S>(&p.diameter, &p.n);
+fn source_coefficients<const D: usize>(p: &Pairs, moments: [f64; 4]) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+    debug_assert_eq!(p.d.get(), D);
+    let d = D;
     let poly = p.model.polynomials(moments);
     let h = p.model.moment_hessian(moments);
     let c = pair_polynomial(d, &poly.chi);
     let cv = 2.0 / p.c.v_d;
     let mut q: [[f64; 4]; 4] = std::array::from_fn(|a| std::array::from_fn(|b| cv * h[a][b] - 2.0 * c[a][b]));
     for (f, &(w, k)) in poly.dchi_dx.iter().zip(&poly.weight) {
-        let cm_a = times(&pair_polynomial(d, f), &moments);
+        let cm_a = times::<D>(&pair_polynomial(d, f), &moments);
         for (q_a, cm) in q.iter_mut().zip(cm_a) {
             q_a[k] -= w * cm;
         }
@@ -441,6 +509,48 @@ fn reduced_source_row<const S: usize>(p: &Pairs, dmu: &[f64], i: usize, row: &mu
                 row[j] = c * dmu_i[j] - 2.0 * sd_i[j] * chi_i[j] - chi_term;
             }
         }
+    }
+}
+
+/// Row i of R̃_ij (spec §10.2, as [`reduced_source_row`]) for a built-in contact model in d = D
+/// dimensions, from its moment Hessian `h` and the rank-2 form of ∂χ whose weights w_a,j have the
+/// exponents k_a = (K0, K1), for s = S known at compile time (S = 0: any s). With ∂βμ_i^ex/∂n_j = Σ_b w_b σ_j^b
+/// ([`ContactModel::chemical_potential_coefficients`]) and w_a,j = c_a σ_j^{k_a}, the two sums that
+/// do not involve the pair (i, j) are one polynomial of degree D in σ_j:
+///
+/// R̃_ij = P_i(σ_j) − 2σ_ij^d χ_ij, P_i(x) = Σ_b v_b x^b, v_b = (2/V_d) w_b − Σ_a b_a c_a δ_{b,k_a},
+/// b_a = Σ_l n_l σ_il^d F_a,il
+///
+/// (Horner; only the s − 1 rows i ≠ r of the Laplacian system are evaluated, no s × s Jacobian).
+#[inline(always)]
+fn moment_source_row<const S: usize, const D: usize, const K0: usize, const K1: usize>(
+    p: &Pairs,
+    h: &[[f64; 4]; 4],
+    f: MomentFactors<'_>,
+    i: usize,
+    row: &mut [f64],
+) {
+    let s = sized::<S>(p.s);
+    let c = 2.0 / p.c.v_d;
+    let (n, sigma, row) = (&p.n[..s], &p.diameter[..s], &mut row[..s]);
+    let range = i * s..(i + 1) * s;
+    let (sd_i, chi_i) = (&p.sigma_d[range.clone()], &p.chi[range.clone()]);
+    let (f0, f1) = (&f.dchi_dx[0][range.clone()], &f.dchi_dx[1][range]);
+    let (mut b0, mut b1) = (0.0, 0.0);
+    for l in 0..s {
+        let k = n[l] * sd_i[l];
+        b0 += k * f0[l];
+        b1 += k * f1[l];
+    }
+    let mut v = ContactModel::chemical_potential_coefficients::<D>(h, sigma[i]).map(|w| c * w);
+    debug_assert_eq!(f.monomial.map(|(_, k)| k), [K0, K1]);
+    let [(c0, _), (c1, _)] = f.monomial;
+    v[K0] -= b0 * c0;
+    v[K1] -= b1 * c1;
+    for j in 0..s {
+        let x = sigma[j];
+        let poly = (0..D).rev().fold(v[D], |acc, b| acc * x + v[b]);
+        row[j] = poly - 2.0 * sd_i[j] * chi_i[j];
     }
 }
 
@@ -516,7 +626,11 @@ mod tests {
                         p.update(&test_densities(d, &sigma, phi, zero), 1.0);
                         // The monomial form of R̃_ij against the per-pair formula of spec §10.2, on the
                         // scale of the terms that cancel in it (R̃ = O(φ²) as φ → 0).
-                        let (_, q) = source_coefficients::<0>(&p);
+                        let moments = moments_sized::<0>(&p.diameter, &p.n);
+                        let (_, q) = match d {
+                            Dimension::Three => source_coefficients::<3>(&p, moments),
+                            Dimension::Two => source_coefficients::<2>(&p, moments),
+                        };
                         let direct = reduced_source(&p);
                         let scale = (0..s * s).fold(0.0f64, |m, ij| m.max(2.0 * p.sigma_d[ij] * p.chi[ij]));
                         for i in 0..s {
