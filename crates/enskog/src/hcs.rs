@@ -456,6 +456,15 @@ fn reduced_matrix<const S: usize>(s: usize, jac: &[f64], r: usize, out: &mut [f6
     }
 }
 
+/// max(a, b) for the residual scales and norms of the solver, as one comparison: `a` if a > b, else `b`.
+/// Equal to `f64::max` wherever neither is NaN (f64::max also returns the other operand of a NaN, at
+/// several instructions more); where a NaN enters, the residual it scales is NaN and reported as
+/// non-finite by the callers all the same.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
 /// Rates (and Jacobian) at one point of the solver for s > 2, with the per-state coefficients.
 #[derive(Debug, Clone)]
 struct Rates {
@@ -508,9 +517,9 @@ impl Rates {
         let (mut sq, mut mx) = (0.0, 0.0f64);
         for k in 0..s {
             if k != r {
-                let f = (zeta[k] - zeta[r]) / nu[k].max(nu[r]);
+                let f = (zeta[k] - zeta[r]) / larger(nu[k], nu[r]);
                 sq += f * f;
-                mx = mx.max(f.abs());
+                mx = larger(f.abs(), mx);
             }
         }
         if sq.is_finite() { (sq, mx) } else { (f64::INFINITY, f64::INFINITY) }
@@ -639,7 +648,7 @@ impl Binary {
         let (nu_ro, nu_or) = (wr_ro + q_ro, wr_or + q_or);
         BinaryRates {
             f: (zeta_oo + z_or) - (self.zeta_rr + z_ro),
-            scale: (nu_oo + nu_or).max(self.nu_rr + nu_ro),
+            scale: larger(nu_oo + nu_or, self.nu_rr + nu_ro),
             zeta_oo,
             s_o,
             sum,
