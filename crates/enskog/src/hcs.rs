@@ -502,6 +502,35 @@ impl Rates {
         }
     }
 
+    /// The buffers cut to s = S (see [`RatesView`]).
+    #[inline(always)]
+    fn view<const S: usize>(&mut self, s: usize) -> RatesView<'_> {
+        let s = sized::<S>(s);
+        RatesView {
+            coef: &self.coef[..s * s],
+            tm: &self.tm[..s],
+            s2: &mut self.s2[..s],
+            u: &mut self.u[..s],
+            zeta: &mut self.zeta[..s],
+            nu: &mut self.nu[..s],
+            jac: &mut self.jac.as_mut_slice()[..s * s],
+        }
+    }
+}
+
+/// [`Rates`] as slices cut once per solve: for a compile-time s their lengths are constants in the
+/// Newton loop, so that no evaluation reloads or checks them.
+struct RatesView<'a> {
+    coef: &'a [RateCoef],
+    tm: &'a [f64],
+    s2: &'a mut [f64],
+    u: &'a mut [f64],
+    zeta: &'a mut [f64],
+    nu: &'a mut [f64],
+    jac: &'a mut [f64],
+}
+
+impl RatesView<'_> {
     /// Evaluates at ratios g (T_i = T g_i), the Jacobian with `JAC`; returns (Σ_k f_k², max_k |f_k|)
     /// with the scaled residuals f_k = (ζ_k − ζ_r)/max(ν_k, ν_r), k ≠ r.
     #[inline(always)]
@@ -512,7 +541,7 @@ impl Rates {
             s2[k] = tm[k] * g[k];
             u[k] = 1.0 / s2[k];
         }
-        rates_kernel::<S, JAC>(s, &self.coef, s2, u, &mut self.zeta, &mut self.nu, self.jac.as_mut_slice());
+        rates_kernel::<S, JAC>(s, self.coef, s2, u, self.zeta, self.nu, self.jac);
         let (zeta, nu) = (&self.zeta[..s], &self.nu[..s]);
         let (mut sq, mut mx) = (0.0, 0.0f64);
         for k in 0..s {
@@ -524,6 +553,45 @@ impl Rates {
         }
         if sq.is_finite() { (sq, mx) } else { (f64::INFINITY, f64::INFINITY) }
     }
+}
+
+/// Newton direction from the last evaluation in `rates` into `step` (u_r fixed at 0), for s > 2; false
+/// if singular. The s − 1 equations are ζ_k − ζ_r = 0 (k ≠ r) in the unknowns u_l (l ≠ r). With
+/// `refactor` false, the factorisation of the previous call is reused (a simplified-Newton step,
+/// for the polishing step only: there the previous Jacobian is within the last step size of the
+/// current one, so the step still reaches round-off).
+#[inline(always)]
+fn direction<const S: usize>(
+    rates: &RatesView<'_>,
+    lu: &mut Lu,
+    rhs: &mut Mat,
+    step: &mut [f64],
+    r: usize,
+    refactor: bool,
+) -> bool {
+    let s = sized::<S>(step.len());
+    let m = s - 1;
+    let idx = |a: usize| if a < r { a } else { a + 1 };
+    let (jac, zeta) = (&rates.jac[..s * s], &rates.zeta[..s]);
+    let b = &mut rhs.as_mut_slice()[..m];
+    for (a, k) in (0..m).map(idx).enumerate() {
+        b[a] = zeta[r] - zeta[k];
+    }
+    if refactor {
+        reduced_matrix::<S>(s, jac, r, lu.matrix().as_mut_slice());
+        if lu.factor_reduced::<S>("HCS Newton").is_err() {
+            return false;
+        }
+    }
+    if lu.solve_reduced::<S>(rhs, "HCS Newton").is_err() {
+        return false;
+    }
+    let (step, x) = (&mut step[..s], &rhs.as_slice()[..m]);
+    step[r] = 0.0;
+    for (a, &x) in x.iter().enumerate() {
+        step[idx(a)] = x;
+    }
+    true
 }
 
 /// The s = 2 problem in its one unknown, the ratio x = T_o/T_r (r the reference species, o the
@@ -819,101 +887,79 @@ impl HcsSolver {
         let s = sized::<S>(p.s);
         let tol = opts.tolerance;
         self.rates.setup::<S>(p);
-        let (mut merit, mut res) = self.rates.eval::<S, true>(s, r, &self.g);
-        // Whether `rates.jac` is at `g`; c of the last full Newton step (NaN: unknown).
-        let (mut jac_at_g, mut contraction) = (true, f64::NAN);
-        let (mut polish, mut settled, mut factored, mut chord) = (false, false, false, false);
-        let mut it = 0;
-        while it < opts.max_iterations {
-            let converged = res <= tol;
-            if converged && (res <= 1e-15 || polish || settled) {
-                return (true, it, res);
-            }
-            // The polishing and chord steps reuse the last factorisation (see `direction`).
-            let reuse = factored && (converged || chord);
-            if !reuse && !jac_at_g {
-                self.rates.eval::<S, true>(s, r, &self.g);
-                jac_at_g = true;
-            }
-            if !self.direction::<S>(p, r, !reuse) {
-                return (converged, it, res);
-            }
-            factored = true;
-            it += 1;
-            let big = self.step[..s].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
-            let tries = if reuse { 1 } else { 40 };
-            let mut accepted = false;
-            for _ in 0..tries {
-                let (g, step, trial) = (&self.g[..s], &self.step[..s], &mut self.trial[..s]);
-                for k in 0..s {
-                    // u_k + λ δ_k
-                    trial[k] = g[k] * exp_step::<false>(lambda * step[k]);
+        // The buffers cut to s once; `g` and `trial` are swapped as references, and the iterate is
+        // moved back into `self.g` on exit if it ends in the other buffer.
+        let Self { g, trial, step, rates, lu, rhs, .. } = self;
+        let (mut g, mut trial, step) = (&mut g[..s], &mut trial[..s], &mut step[..s]);
+        let mut rates = rates.view::<S>(s);
+        let mut flipped = false;
+        let result = 'solve: {
+            let (mut merit, mut res) = rates.eval::<S, true>(s, r, g);
+            // Whether `rates.jac` is at `g`; c of the last full Newton step (NaN: unknown).
+            let (mut jac_at_g, mut contraction) = (true, f64::NAN);
+            let (mut polish, mut settled, mut factored, mut chord) = (false, false, false, false);
+            let mut it = 0;
+            while it < opts.max_iterations {
+                let converged = res <= tol;
+                if converged && (res <= 1e-15 || polish || settled) {
+                    break 'solve (true, it, res);
                 }
-                let c_res = contraction * res;
-                let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
-                let with_jac = !converged && !reuse && !next_chord;
-                let (m_new, r_new) = if with_jac {
-                    self.rates.eval::<S, true>(s, r, &self.trial)
-                } else {
-                    self.rates.eval::<S, false>(s, r, &self.trial)
-                };
-                jac_at_g = false;
-                let armijo = m_new <= (1.0 - 1e-4 * lambda) * merit;
-                if armijo || (converged && m_new < merit) {
-                    std::mem::swap(&mut self.g, &mut self.trial);
-                    if !reuse && lambda == 1.0 {
-                        contraction = r_new / (res * res);
+                // The polishing and chord steps reuse the last factorisation (see `direction`).
+                let reuse = factored && (converged || chord);
+                if !reuse && !jac_at_g {
+                    rates.eval::<S, true>(s, r, g);
+                    jac_at_g = true;
+                }
+                if !direction::<S>(&rates, lu, rhs, step, r, !reuse) {
+                    break 'solve (converged, it, res);
+                }
+                factored = true;
+                it += 1;
+                let big = step.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
+                let tries = if reuse { 1 } else { 40 };
+                let mut accepted = false;
+                for _ in 0..tries {
+                    for k in 0..s {
+                        // u_k + λ δ_k
+                        trial[k] = g[k] * exp_step::<false>(lambda * step[k]);
                     }
-                    settled = big * r_new <= SETTLED_STEP * res;
-                    (merit, res, jac_at_g, chord) = (m_new, r_new, with_jac, next_chord);
-                    accepted = true;
-                    break;
+                    let c_res = contraction * res;
+                    let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
+                    let with_jac = !converged && !reuse && !next_chord;
+                    let (m_new, r_new) =
+                        if with_jac { rates.eval::<S, true>(s, r, trial) } else { rates.eval::<S, false>(s, r, trial) };
+                    jac_at_g = false;
+                    let armijo = m_new <= (1.0 - 1e-4 * lambda) * merit;
+                    if armijo || (converged && m_new < merit) {
+                        std::mem::swap(&mut g, &mut trial);
+                        flipped = !flipped;
+                        if !reuse && lambda == 1.0 {
+                            contraction = r_new / (res * res);
+                        }
+                        settled = big * r_new <= SETTLED_STEP * res;
+                        (merit, res, jac_at_g, chord) = (m_new, r_new, with_jac, next_chord);
+                        accepted = true;
+                        break;
+                    }
+                    lambda *= 0.5;
                 }
-                lambda *= 0.5;
-            }
-            if !accepted {
-                if reuse && !converged {
-                    // The chord step failed: a fresh Newton step from the same iterate.
-                    chord = false;
-                    continue;
+                if !accepted {
+                    if reuse && !converged {
+                        // The chord step failed: a fresh Newton step from the same iterate.
+                        chord = false;
+                        continue;
+                    }
+                    break 'solve (converged, it - 1, res);
                 }
-                return (converged, it - 1, res);
+                polish |= converged;
             }
-            polish |= converged;
+            (res <= tol, opts.max_iterations, res)
+        };
+        if flipped {
+            std::mem::swap(&mut self.g, &mut self.trial);
         }
-        (res <= tol, opts.max_iterations, res)
-    }
-
-    /// Newton direction from the last evaluation into `step` (u_r fixed at 0), for s > 2; false if
-    /// singular. The s − 1 equations are ζ_k − ζ_r = 0 (k ≠ r) in the unknowns u_l (l ≠ r). With
-    /// `refactor` false, the factorisation of the previous call is reused (a simplified-Newton step,
-    /// for the polishing step only: there the previous Jacobian is within the last step size of the
-    /// current one, so the step still reaches round-off).
-    fn direction<const S: usize>(&mut self, p: &Pairs, r: usize, refactor: bool) -> bool {
-        let s = sized::<S>(p.s);
-        let m = s - 1;
-        let idx = |a: usize| if a < r { a } else { a + 1 };
-        let (jac, zeta) = (&self.rates.jac.as_slice()[..s * s], &self.rates.zeta[..s]);
-        let rhs = &mut self.rhs.as_mut_slice()[..m];
-        for (a, k) in (0..m).map(idx).enumerate() {
-            rhs[a] = zeta[r] - zeta[k];
-        }
-        if refactor {
-            reduced_matrix::<S>(s, jac, r, self.lu.matrix().as_mut_slice());
-            if self.lu.factor_reduced::<S>("HCS Newton").is_err() {
-                return false;
-            }
-        }
-        if self.lu.solve_reduced::<S>(&mut self.rhs, "HCS Newton").is_err() {
-            return false;
-        }
-        let (step, rhs) = (&mut self.step[..s], &self.rhs.as_slice()[..m]);
-        step[r] = 0.0;
-        for (a, &x) in rhs.iter().enumerate() {
-            step[idx(a)] = x;
-        }
-        true
+        result
     }
 
     /// s = 2 fallback: regula falsi (Illinois) on y = u_o − u_r, whose residual changes sign:
