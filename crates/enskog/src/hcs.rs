@@ -555,6 +555,14 @@ impl RatesView<'_> {
     }
 }
 
+/// Whether every value is finite: Σ (x − x) is 0 exactly then and NaN otherwise (the test of
+/// `linalg::all_finite`, inline for the s − 1 values of a Newton step).
+#[inline(always)]
+#[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
+fn finite(values: &[f64]) -> bool {
+    values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
+}
+
 /// Newton direction from the last evaluation in `rates` into `step` (u_r fixed at 0), for s > 2; false
 /// if singular. The s − 1 equations are ζ_k − ζ_r = 0 (k ≠ r) in the unknowns u_l (l ≠ r). With
 /// `refactor` false, the factorisation of the previous call is reused (a simplified-Newton step,
@@ -583,10 +591,12 @@ fn direction<const S: usize>(
             return false;
         }
     }
-    if lu.solve_reduced::<S>(rhs, "HCS Newton").is_err() {
+    // The checked solve of `Lu::solve_reduced`, its finiteness check inline on the m values.
+    lu.substitute_reduced::<S>(rhs);
+    let (step, x) = (&mut step[..s], &rhs.as_slice()[..m]);
+    if !finite(x) {
         return false;
     }
-    let (step, x) = (&mut step[..s], &rhs.as_slice()[..m]);
     step[r] = 0.0;
     for (a, &x) in x.iter().enumerate() {
         step[idx(a)] = x;
