@@ -157,10 +157,12 @@ impl RateCoef {
 fn rate_coefficients<const S: usize>(p: &Pairs, coef: &mut [RateCoef]) {
     let s = sized::<S>(p.s);
     let k = 2.0 * p.c.b / p.c.d;
-    let n = &p.n[..s];
+    // Every table cut to s² once, so that the rows below need no length checks of their own.
+    let (n, coef) = (&p.n[..s], &mut coef[..s * s]);
+    let (chi, sigma_dm1, eps) = (&p.chi[..s * s], &p.sigma_dm1[..s * s], &p.eps[..s * s]);
     for i in 0..s {
         let range = i * s..(i + 1) * s;
-        let (chi, sigma_dm1, eps) = (&p.chi[range.clone()], &p.sigma_dm1[range.clone()], &p.eps[range.clone()]);
+        let (chi, sigma_dm1, eps) = (&chi[range.clone()], &sigma_dm1[range.clone()], &eps[range.clone()]);
         for (j, c) in coef[range].iter_mut().enumerate() {
             *c = RateCoef::new(k, sigma_dm1[j], n[j] * chi[j], eps[j]);
         }
