@@ -933,8 +933,8 @@ impl HcsSolver {
                 let mut accepted = false;
                 for _ in 0..tries {
                     for k in 0..s {
-                        // u_k + λ δ_k
-                        trial[k] = g[k] * exp_step::<false>(lambda * step[k]);
+                        // u_k + λ δ_k (δ_r = 0: g_r is unchanged, as e^0 = 1 exactly)
+                        trial[k] = if k == r { g[k] } else { g[k] * exp_step::<false>(lambda * step[k]) };
                     }
                     let c_res = contraction * res;
                     let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
