@@ -134,6 +134,14 @@ impl RateCoef {
         Self { p: ce * (2.0 - eps), q: ce * eps, r: c * e1 * e1 }
     }
 
+    /// The coefficients of a self pair with its t_ii = 1 folded in, (P′, Q′, R′) = (P − Q, 0, R + Q):
+    /// ζ_ii = w_ii P′ and its scale w_ii R′, exactly the w(P − Qt), w(R + Qt) of [`RateCoef::terms`]
+    /// at t = 1 (and wQt = 0: a row kernel then carries the pair's Jacobian part in ζ_ii alone).
+    #[inline(always)]
+    fn with_unit_t(self) -> Self {
+        Self { p: self.p - self.q, q: 0.0, r: self.r + self.q }
+    }
+
     /// (ζ_ij, scale of ζ_ij, wQt) at w = w_ij and t = t_ij; wQt is the part of the Jacobian carried
     /// by t_ij (see [`rates_kernel`]). Evaluated as w(P − Qt), w(R + Qt), w·Qt (one product fewer
     /// where wQt is not used).
@@ -152,7 +160,9 @@ impl RateCoef {
     }
 }
 
-/// [`RateCoef`] of every ordered pair (row-major), once per state.
+/// [`RateCoef`] of every ordered pair (row-major), once per state; for the unordered kernel
+/// ([`unordered`]) the self pairs with t_ii = 1 folded in ([`RateCoef::with_unit_t`]; the row kernel
+/// evaluates them as any pair, where the fold measured slower).
 #[inline(always)]
 fn rate_coefficients<const S: usize>(p: &Pairs, coef: &mut [RateCoef]) {
     let s = sized::<S>(p.s);
@@ -166,7 +176,16 @@ fn rate_coefficients<const S: usize>(p: &Pairs, coef: &mut [RateCoef]) {
         for (j, c) in coef[range].iter_mut().enumerate() {
             *c = RateCoef::new(k, sigma_dm1[j], n[j] * chi[j], eps[j]);
         }
+        if unordered::<S>(s) {
+            coef[i * s + i] = coef[i * s + i].with_unit_t();
+        }
     }
+}
+
+/// Whether [`rates_kernel`] runs over unordered pairs (s ≤ 3) rather than rows.
+#[inline(always)]
+const fn unordered<const S: usize>(s: usize) -> bool {
+    sized::<S>(s) <= 3
 }
 
 /// Partial cooling rates ζ_i = Σ_j ζ_ij (spec §3.1) at σ_i = 2s_i = 2T_i/m_i (`s2`; `u_i` = 1/σ_i), with
@@ -178,7 +197,8 @@ fn rate_coefficients<const S: usize>(p: &Pairs, coef: &mut [RateCoef]) {
 /// doubling in every w_ij.
 /// Up to s = 3 the pass runs over unordered pairs ([`rates_unordered`]): w_ij and 1/w_ij² are shared
 /// by (i, j) and (j, i) (one square root and one division per pair), and the self pairs have
-/// w_ii = √(2σ_i), t_ii = 1, so that ζ_ii ∝ √s_i contributes ζ_ii/2 to ∂ζ_i/∂ln T_i. For larger s it
+/// w_ii = √(2σ_i), t_ii = 1 (folded into their coefficients, [`RateCoef::with_unit_t`]), so that
+/// ζ_ii ∝ √s_i contributes ζ_ii/2 to ∂ζ_i/∂ln T_i. For larger s it
 /// runs over rows ([`rates_rows`]), whose accumulators stay in registers (the unordered pass, not
 /// unrolled there, cost ≈ +1k instructions per state at s = 5).
 #[inline(always)]
@@ -191,7 +211,7 @@ fn rates_kernel<const S: usize, const JAC: bool>(
     nu: &mut [f64],
     jac: &mut [f64],
 ) {
-    if sized::<S>(s) <= 3 {
+    if unordered::<S>(s) {
         rates_unordered::<S, JAC>(s, coef, s2, u, zeta, nu, jac)
     } else {
         rates_rows::<S, JAC>(s, coef, s2, u, zeta, nu, jac)
@@ -213,7 +233,9 @@ fn rates_unordered<const S: usize, const JAC: bool>(
     let (s2, u, zeta, nu, coef) = (&s2[..s], &u[..s], &mut zeta[..s], &mut nu[..s], &coef[..s * s]);
     let jac: &mut [f64] = if JAC { &mut jac[..s * s] } else { &mut [] };
     for i in 0..s {
-        let (z, scale, _) = coef[i * s + i].terms((2.0 * s2[i]).sqrt(), 1.0);
+        // The self pair: w_ii = √(2σ_i), t_ii = 1 folded into its coefficients.
+        let (c, w) = (coef[i * s + i], (2.0 * s2[i]).sqrt());
+        let (z, scale) = (w * c.p, w * c.r);
         zeta[i] = z;
         nu[i] = scale;
         if JAC {
