@@ -815,7 +815,7 @@ impl HcsSolver {
         warm_start: Option<&[f64]>,
     ) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        self.g.fill(1.0);
+        self.g[..s].fill(1.0);
         let mut report = SolverReport { method: SolverMethod::Exact, iterations: 0, residual: 0.0, converged: true };
         if s > 1 && !p.is_elastic() {
             let r = p.most_abundant();
@@ -1095,9 +1095,9 @@ impl HcsSolver {
         let (g, n) = (&self.g[..s], &p.n[..s]);
         let norm = g.iter().zip(n).map(|(gi, ni)| ni * gi).sum::<f64>() / n.iter().sum::<f64>();
         let hcs = &mut self.hcs;
-        for k in 0..s {
-            hcs.gamma[k] = g[k] / norm;
-            hcs.t_i[k] = hcs.gamma[k] * p.temperature;
+        for ((gamma, t_i), g) in hcs.gamma[..s].iter_mut().zip(&mut hcs.t_i[..s]).zip(g) {
+            *gamma = g / norm;
+            *t_i = *gamma * p.temperature;
         }
         th.update_sized::<S>(p, &hcs.t_i);
         hcs.zeta0 = th.cooling.update::<S>(p, &th.w);
