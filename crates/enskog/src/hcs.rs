@@ -817,8 +817,9 @@ impl HcsSolver {
         let s = sized::<S>(p.s);
         self.g[..s].fill(1.0);
         let mut report = SolverReport { method: SolverMethod::Exact, iterations: 0, residual: 0.0, converged: true };
+        let r = p.most_abundant();
+        th.reference = r;
         if s > 1 && !p.is_elastic() {
-            let r = p.most_abundant();
             if let Some(w) = warm_start.filter(|w| w.len() == s && w.iter().all(|x| x.is_finite() && *x > 0.0)) {
                 for k in 0..s {
                     self.g[k] = w[k] / w[r];
@@ -842,7 +843,7 @@ impl HcsSolver {
                 return Err(Error::NotConverged(report));
             }
         } else if s == 2 {
-            self.slope = Binary::new(p, p.most_abundant()).eval(1.0).slope();
+            self.slope = Binary::new(p, r).eval(1.0).slope();
         }
         self.normalise::<S>(p, th, report);
         Ok(())
@@ -1178,7 +1179,7 @@ impl HcsDerivatives {
 
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        let r = p.most_abundant();
+        let r = th.reference;
         // ∂ζ_k/∂ln T_l and Z_ij in one pass over pairs, then ∂ζ_i/∂n_k and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k
         // (the δ terms D_k from the solver's tables); the part through ∂T_l/∂n_k follows the solve.
         let tables = &th.cooling;

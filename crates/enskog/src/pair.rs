@@ -234,6 +234,9 @@ pub struct Thermal {
     /// abundant species, o the other), left by the HCS solver from its last evaluation and read by
     /// [`crate::hcs::HcsDerivatives`]; NaN until then.
     pub slope: f64,
+    /// The reference species r of the HCS equations ([`Pairs::most_abundant`]), left by the HCS
+    /// solver for [`crate::hcs::HcsDerivatives`].
+    pub reference: usize,
 }
 
 impl Thermal {
@@ -246,6 +249,7 @@ impl Thermal {
             w: vec![0.0; s * s],
             cooling: CoolingTables::new(s),
             slope: f64::NAN,
+            reference: 0,
         }
     }
 
