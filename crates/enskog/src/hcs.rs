@@ -135,8 +135,8 @@ impl RateCoef {
     }
 
     /// The coefficients of a self pair with its t_ii = 1 folded in, (P′, Q′, R′) = (P − Q, 0, R + Q):
-    /// ζ_ii = w_ii P′ and its scale w_ii R′, exactly the w(P − Qt), w(R + Qt) of [`RateCoef::terms`]
-    /// at t = 1 (and wQt = 0: a row kernel then carries the pair's Jacobian part in ζ_ii alone).
+    /// ζ_ii = w_ii P′ and its scale w_ii R′, the w(P − Qt), w(R + Qt) of [`RateCoef::terms`] at t = 1
+    /// (used by the unordered kernel only, [`rates_unordered`]).
     #[inline(always)]
     fn with_unit_t(self) -> Self {
         Self { p: self.p - self.q, q: 0.0, r: self.r + self.q }
