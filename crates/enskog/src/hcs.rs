@@ -134,6 +134,14 @@ impl RateCoef {
         Self { p: ce * (2.0 - eps), q: ce * eps, r: c * e1 * e1 }
     }
 
+    /// The coefficients of a self pair with its t_ii = 1 folded in, (P′, Q′, R′) = (P − Q, 0, R + Q):
+    /// ζ_ii = w_ii P′ and its scale w_ii R′, the w(P − Qt), w(R + Qt) of [`RateCoef::terms`] at t = 1
+    /// (used by the unordered kernel only, [`rates_unordered`]).
+    #[inline(always)]
+    fn with_unit_t(self) -> Self {
+        Self { p: self.p - self.q, q: 0.0, r: self.r + self.q }
+    }
+
     /// (ζ_ij, scale of ζ_ij, wQt) at w = w_ij and t = t_ij; wQt is the part of the Jacobian carried
     /// by t_ij (see [`rates_kernel`]). Evaluated as w(P − Qt), w(R + Qt), w·Qt (one product fewer
     /// where wQt is not used).
@@ -152,19 +160,32 @@ impl RateCoef {
     }
 }
 
-/// [`RateCoef`] of every ordered pair (row-major), once per state.
+/// [`RateCoef`] of every ordered pair (row-major), once per state; for the unordered kernel
+/// ([`unordered`]) the self pairs with t_ii = 1 folded in ([`RateCoef::with_unit_t`]; the row kernel
+/// evaluates them as any pair, where the fold measured slower).
 #[inline(always)]
 fn rate_coefficients<const S: usize>(p: &Pairs, coef: &mut [RateCoef]) {
     let s = sized::<S>(p.s);
     let k = 2.0 * p.c.b / p.c.d;
-    let n = &p.n[..s];
+    // Every table cut to s² once, so that the rows below need no length checks of their own.
+    let (n, coef) = (&p.n[..s], &mut coef[..s * s]);
+    let (chi, sigma_dm1, eps) = (&p.chi[..s * s], &p.sigma_dm1[..s * s], &p.eps[..s * s]);
     for i in 0..s {
         let range = i * s..(i + 1) * s;
-        let (chi, sigma_dm1, eps) = (&p.chi[range.clone()], &p.sigma_dm1[range.clone()], &p.eps[range.clone()]);
+        let (chi, sigma_dm1, eps) = (&chi[range.clone()], &sigma_dm1[range.clone()], &eps[range.clone()]);
         for (j, c) in coef[range].iter_mut().enumerate() {
             *c = RateCoef::new(k, sigma_dm1[j], n[j] * chi[j], eps[j]);
         }
+        if unordered::<S>(s) {
+            coef[i * s + i] = coef[i * s + i].with_unit_t();
+        }
     }
+}
+
+/// Whether [`rates_kernel`] runs over unordered pairs (s ≤ 3) rather than rows.
+#[inline(always)]
+const fn unordered<const S: usize>(s: usize) -> bool {
+    sized::<S>(s) <= 3
 }
 
 /// Partial cooling rates ζ_i = Σ_j ζ_ij (spec §3.1) at σ_i = 2s_i = 2T_i/m_i (`s2`; `u_i` = 1/σ_i), with
@@ -176,7 +197,8 @@ fn rate_coefficients<const S: usize>(p: &Pairs, coef: &mut [RateCoef]) {
 /// doubling in every w_ij.
 /// Up to s = 3 the pass runs over unordered pairs ([`rates_unordered`]): w_ij and 1/w_ij² are shared
 /// by (i, j) and (j, i) (one square root and one division per pair), and the self pairs have
-/// w_ii = √(2σ_i), t_ii = 1, so that ζ_ii ∝ √s_i contributes ζ_ii/2 to ∂ζ_i/∂ln T_i. For larger s it
+/// w_ii = √(2σ_i), t_ii = 1 (folded into their coefficients, [`RateCoef::with_unit_t`]), so that
+/// ζ_ii ∝ √s_i contributes ζ_ii/2 to ∂ζ_i/∂ln T_i. For larger s it
 /// runs over rows ([`rates_rows`]), whose accumulators stay in registers (the unordered pass, not
 /// unrolled there, cost ≈ +1k instructions per state at s = 5).
 #[inline(always)]
@@ -189,7 +211,7 @@ fn rates_kernel<const S: usize, const JAC: bool>(
     nu: &mut [f64],
     jac: &mut [f64],
 ) {
-    if sized::<S>(s) <= 3 {
+    if unordered::<S>(s) {
         rates_unordered::<S, JAC>(s, coef, s2, u, zeta, nu, jac)
     } else {
         rates_rows::<S, JAC>(s, coef, s2, u, zeta, nu, jac)
@@ -211,7 +233,9 @@ fn rates_unordered<const S: usize, const JAC: bool>(
     let (s2, u, zeta, nu, coef) = (&s2[..s], &u[..s], &mut zeta[..s], &mut nu[..s], &coef[..s * s]);
     let jac: &mut [f64] = if JAC { &mut jac[..s * s] } else { &mut [] };
     for i in 0..s {
-        let (z, scale, _) = coef[i * s + i].terms((2.0 * s2[i]).sqrt(), 1.0);
+        // The self pair: w_ii = √(2σ_i), t_ii = 1 folded into its coefficients.
+        let (c, w) = (coef[i * s + i], (2.0 * s2[i]).sqrt());
+        let (z, scale) = (w * c.p, w * c.r);
         zeta[i] = z;
         nu[i] = scale;
         if JAC {
@@ -456,6 +480,15 @@ fn reduced_matrix<const S: usize>(s: usize, jac: &[f64], r: usize, out: &mut [f6
     }
 }
 
+/// max(a, b) for the residual scales and norms of the solver, as one comparison: `a` if a > b, else `b`.
+/// Equal to `f64::max` wherever neither is NaN (f64::max also returns the other operand of a NaN, at
+/// several instructions more); where a NaN enters, the residual it scales is NaN and reported as
+/// non-finite by the callers all the same.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
 /// Rates (and Jacobian) at one point of the solver for s > 2, with the per-state coefficients.
 #[derive(Debug, Clone)]
 struct Rates {
@@ -493,6 +526,35 @@ impl Rates {
         }
     }
 
+    /// The buffers cut to s = S (see [`RatesView`]).
+    #[inline(always)]
+    fn view<const S: usize>(&mut self, s: usize) -> RatesView<'_> {
+        let s = sized::<S>(s);
+        RatesView {
+            coef: &self.coef[..s * s],
+            tm: &self.tm[..s],
+            s2: &mut self.s2[..s],
+            u: &mut self.u[..s],
+            zeta: &mut self.zeta[..s],
+            nu: &mut self.nu[..s],
+            jac: &mut self.jac.as_mut_slice()[..s * s],
+        }
+    }
+}
+
+/// [`Rates`] as slices cut once per solve: for a compile-time s their lengths are constants in the
+/// Newton loop, so that no evaluation reloads or checks them.
+struct RatesView<'a> {
+    coef: &'a [RateCoef],
+    tm: &'a [f64],
+    s2: &'a mut [f64],
+    u: &'a mut [f64],
+    zeta: &'a mut [f64],
+    nu: &'a mut [f64],
+    jac: &'a mut [f64],
+}
+
+impl RatesView<'_> {
     /// Evaluates at ratios g (T_i = T g_i), the Jacobian with `JAC`; returns (Σ_k f_k², max_k |f_k|)
     /// with the scaled residuals f_k = (ζ_k − ζ_r)/max(ν_k, ν_r), k ≠ r.
     #[inline(always)]
@@ -503,18 +565,67 @@ impl Rates {
             s2[k] = tm[k] * g[k];
             u[k] = 1.0 / s2[k];
         }
-        rates_kernel::<S, JAC>(s, &self.coef, s2, u, &mut self.zeta, &mut self.nu, self.jac.as_mut_slice());
+        rates_kernel::<S, JAC>(s, self.coef, s2, u, self.zeta, self.nu, self.jac);
         let (zeta, nu) = (&self.zeta[..s], &self.nu[..s]);
         let (mut sq, mut mx) = (0.0, 0.0f64);
         for k in 0..s {
             if k != r {
-                let f = (zeta[k] - zeta[r]) / nu[k].max(nu[r]);
+                let f = (zeta[k] - zeta[r]) / larger(nu[k], nu[r]);
                 sq += f * f;
-                mx = mx.max(f.abs());
+                mx = larger(f.abs(), mx);
             }
         }
         if sq.is_finite() { (sq, mx) } else { (f64::INFINITY, f64::INFINITY) }
     }
+}
+
+/// Whether every value is finite: Σ (x − x) is 0 exactly then and NaN otherwise (the test of
+/// `linalg::all_finite`, inline for the s − 1 values of a Newton step).
+#[inline(always)]
+#[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
+fn finite(values: &[f64]) -> bool {
+    values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
+}
+
+/// Newton direction from the last evaluation in `rates` into `step` (u_r fixed at 0), for s > 2; false
+/// if singular. The s − 1 equations are ζ_k − ζ_r = 0 (k ≠ r) in the unknowns u_l (l ≠ r). With
+/// `refactor` false, the factorisation of the previous call is reused (a simplified-Newton step,
+/// for the polishing step only: there the previous Jacobian is within the last step size of the
+/// current one, so the step still reaches round-off).
+#[inline(always)]
+fn direction<const S: usize>(
+    rates: &RatesView<'_>,
+    lu: &mut Lu,
+    rhs: &mut Mat,
+    step: &mut [f64],
+    r: usize,
+    refactor: bool,
+) -> bool {
+    let s = sized::<S>(step.len());
+    let m = s - 1;
+    let idx = |a: usize| if a < r { a } else { a + 1 };
+    let (jac, zeta) = (&rates.jac[..s * s], &rates.zeta[..s]);
+    let b = &mut rhs.as_mut_slice()[..m];
+    for (a, k) in (0..m).map(idx).enumerate() {
+        b[a] = zeta[r] - zeta[k];
+    }
+    if refactor {
+        reduced_matrix::<S>(s, jac, r, lu.matrix().as_mut_slice());
+        if lu.factor_reduced::<S>("HCS Newton").is_err() {
+            return false;
+        }
+    }
+    // The checked solve of `Lu::solve_reduced`, its finiteness check inline on the m values.
+    lu.substitute_reduced::<S>(rhs);
+    let (step, x) = (&mut step[..s], &rhs.as_slice()[..m]);
+    if !finite(x) {
+        return false;
+    }
+    step[r] = 0.0;
+    for (a, &x) in x.iter().enumerate() {
+        step[idx(a)] = x;
+    }
+    true
 }
 
 /// The s = 2 problem in its one unknown, the ratio x = T_o/T_r (r the reference species, o the
@@ -639,7 +750,7 @@ impl Binary {
         let (nu_ro, nu_or) = (wr_ro + q_ro, wr_or + q_or);
         BinaryRates {
             f: (zeta_oo + z_or) - (self.zeta_rr + z_ro),
-            scale: (nu_oo + nu_or).max(self.nu_rr + nu_ro),
+            scale: larger(nu_oo + nu_or, self.nu_rr + nu_ro),
             zeta_oo,
             s_o,
             sum,
@@ -704,10 +815,11 @@ impl HcsSolver {
         warm_start: Option<&[f64]>,
     ) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        self.g.fill(1.0);
+        self.g[..s].fill(1.0);
         let mut report = SolverReport { method: SolverMethod::Exact, iterations: 0, residual: 0.0, converged: true };
+        let r = p.most_abundant();
+        th.reference = r;
         if s > 1 && !p.is_elastic() {
-            let r = p.most_abundant();
             if let Some(w) = warm_start.filter(|w| w.len() == s && w.iter().all(|x| x.is_finite() && *x > 0.0)) {
                 for k in 0..s {
                     self.g[k] = w[k] / w[r];
@@ -731,7 +843,7 @@ impl HcsSolver {
                 return Err(Error::NotConverged(report));
             }
         } else if s == 2 {
-            self.slope = Binary::new(p, p.most_abundant()).eval(1.0).slope();
+            self.slope = Binary::new(p, r).eval(1.0).slope();
         }
         self.normalise::<S>(p, th, report);
         Ok(())
@@ -810,101 +922,79 @@ impl HcsSolver {
         let s = sized::<S>(p.s);
         let tol = opts.tolerance;
         self.rates.setup::<S>(p);
-        let (mut merit, mut res) = self.rates.eval::<S, true>(s, r, &self.g);
-        // Whether `rates.jac` is at `g`; c of the last full Newton step (NaN: unknown).
-        let (mut jac_at_g, mut contraction) = (true, f64::NAN);
-        let (mut polish, mut settled, mut factored, mut chord) = (false, false, false, false);
-        let mut it = 0;
-        while it < opts.max_iterations {
-            let converged = res <= tol;
-            if converged && (res <= 1e-15 || polish || settled) {
-                return (true, it, res);
-            }
-            // The polishing and chord steps reuse the last factorisation (see `direction`).
-            let reuse = factored && (converged || chord);
-            if !reuse && !jac_at_g {
-                self.rates.eval::<S, true>(s, r, &self.g);
-                jac_at_g = true;
-            }
-            if !self.direction::<S>(p, r, !reuse) {
-                return (converged, it, res);
-            }
-            factored = true;
-            it += 1;
-            let big = self.step[..s].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
-            let tries = if reuse { 1 } else { 40 };
-            let mut accepted = false;
-            for _ in 0..tries {
-                let (g, step, trial) = (&self.g[..s], &self.step[..s], &mut self.trial[..s]);
-                for k in 0..s {
-                    // u_k + λ δ_k
-                    trial[k] = g[k] * exp_step::<false>(lambda * step[k]);
+        // The buffers cut to s once; `g` and `trial` are swapped as references, and the iterate is
+        // moved back into `self.g` on exit if it ends in the other buffer.
+        let Self { g, trial, step, rates, lu, rhs, .. } = self;
+        let (mut g, mut trial, step) = (&mut g[..s], &mut trial[..s], &mut step[..s]);
+        let mut rates = rates.view::<S>(s);
+        let mut flipped = false;
+        let result = 'solve: {
+            let (mut merit, mut res) = rates.eval::<S, true>(s, r, g);
+            // Whether `rates.jac` is at `g`; c of the last full Newton step (NaN: unknown).
+            let (mut jac_at_g, mut contraction) = (true, f64::NAN);
+            let (mut polish, mut settled, mut factored, mut chord) = (false, false, false, false);
+            let mut it = 0;
+            while it < opts.max_iterations {
+                let converged = res <= tol;
+                if converged && (res <= 1e-15 || polish || settled) {
+                    break 'solve (true, it, res);
                 }
-                let c_res = contraction * res;
-                let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
-                let with_jac = !converged && !reuse && !next_chord;
-                let (m_new, r_new) = if with_jac {
-                    self.rates.eval::<S, true>(s, r, &self.trial)
-                } else {
-                    self.rates.eval::<S, false>(s, r, &self.trial)
-                };
-                jac_at_g = false;
-                let armijo = m_new <= (1.0 - 1e-4 * lambda) * merit;
-                if armijo || (converged && m_new < merit) {
-                    std::mem::swap(&mut self.g, &mut self.trial);
-                    if !reuse && lambda == 1.0 {
-                        contraction = r_new / (res * res);
+                // The polishing and chord steps reuse the last factorisation (see `direction`).
+                let reuse = factored && (converged || chord);
+                if !reuse && !jac_at_g {
+                    rates.eval::<S, true>(s, r, g);
+                    jac_at_g = true;
+                }
+                if !direction::<S>(&rates, lu, rhs, step, r, !reuse) {
+                    break 'solve (converged, it, res);
+                }
+                factored = true;
+                it += 1;
+                let big = step.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
+                let tries = if reuse { 1 } else { 40 };
+                let mut accepted = false;
+                for _ in 0..tries {
+                    for k in 0..s {
+                        // u_k + λ δ_k (δ_r = 0: g_r is unchanged, as e^0 = 1 exactly)
+                        trial[k] = if k == r { g[k] } else { g[k] * exp_step::<false>(lambda * step[k]) };
                     }
-                    settled = big * r_new <= SETTLED_STEP * res;
-                    (merit, res, jac_at_g, chord) = (m_new, r_new, with_jac, next_chord);
-                    accepted = true;
-                    break;
+                    let c_res = contraction * res;
+                    let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
+                    let with_jac = !converged && !reuse && !next_chord;
+                    let (m_new, r_new) =
+                        if with_jac { rates.eval::<S, true>(s, r, trial) } else { rates.eval::<S, false>(s, r, trial) };
+                    jac_at_g = false;
+                    let armijo = m_new <= (1.0 - 1e-4 * lambda) * merit;
+                    if armijo || (converged && m_new < merit) {
+                        std::mem::swap(&mut g, &mut trial);
+                        flipped = !flipped;
+                        if !reuse && lambda == 1.0 {
+                            contraction = r_new / (res * res);
+                        }
+                        settled = big * r_new <= SETTLED_STEP * res;
+                        (merit, res, jac_at_g, chord) = (m_new, r_new, with_jac, next_chord);
+                        accepted = true;
+                        break;
+                    }
+                    lambda *= 0.5;
                 }
-                lambda *= 0.5;
-            }
-            if !accepted {
-                if reuse && !converged {
-                    // The chord step failed: a fresh Newton step from the same iterate.
-                    chord = false;
-                    continue;
+                if !accepted {
+                    if reuse && !converged {
+                        // The chord step failed: a fresh Newton step from the same iterate.
+                        chord = false;
+                        continue;
+                    }
+                    break 'solve (converged, it - 1, res);
                 }
-                return (converged, it - 1, res);
+                polish |= converged;
             }
-            polish |= converged;
+            (res <= tol, opts.max_iterations, res)
+        };
+        if flipped {
+            std::mem::swap(&mut self.g, &mut self.trial);
         }
-        (res <= tol, opts.max_iterations, res)
-    }
-
-    /// Newton direction from the last evaluation into `step` (u_r fixed at 0), for s > 2; false if
-    /// singular. The s − 1 equations are ζ_k − ζ_r = 0 (k ≠ r) in the unknowns u_l (l ≠ r). With
-    /// `refactor` false, the factorisation of the previous call is reused (a simplified-Newton step,
-    /// for the polishing step only: there the previous Jacobian is within the last step size of the
-    /// current one, so the step still reaches round-off).
-    fn direction<const S: usize>(&mut self, p: &Pairs, r: usize, refactor: bool) -> bool {
-        let s = sized::<S>(p.s);
-        let m = s - 1;
-        let idx = |a: usize| if a < r { a } else { a + 1 };
-        let (jac, zeta) = (&self.rates.jac.as_slice()[..s * s], &self.rates.zeta[..s]);
-        let rhs = &mut self.rhs.as_mut_slice()[..m];
-        for (a, k) in (0..m).map(idx).enumerate() {
-            rhs[a] = zeta[r] - zeta[k];
-        }
-        if refactor {
-            reduced_matrix::<S>(s, jac, r, self.lu.matrix().as_mut_slice());
-            if self.lu.factor_reduced::<S>("HCS Newton").is_err() {
-                return false;
-            }
-        }
-        if self.lu.solve_reduced::<S>(&mut self.rhs, "HCS Newton").is_err() {
-            return false;
-        }
-        let (step, rhs) = (&mut self.step[..s], &self.rhs.as_slice()[..m]);
-        step[r] = 0.0;
-        for (a, &x) in rhs.iter().enumerate() {
-            step[idx(a)] = x;
-        }
-        true
+        result
     }
 
     /// s = 2 fallback: regula falsi (Illinois) on y = u_o − u_r, whose residual changes sign:
@@ -1006,9 +1096,9 @@ impl HcsSolver {
         let (g, n) = (&self.g[..s], &p.n[..s]);
         let norm = g.iter().zip(n).map(|(gi, ni)| ni * gi).sum::<f64>() / n.iter().sum::<f64>();
         let hcs = &mut self.hcs;
-        for k in 0..s {
-            hcs.gamma[k] = g[k] / norm;
-            hcs.t_i[k] = hcs.gamma[k] * p.temperature;
+        for ((gamma, t_i), g) in hcs.gamma[..s].iter_mut().zip(&mut hcs.t_i[..s]).zip(g) {
+            *gamma = g / norm;
+            *t_i = *gamma * p.temperature;
         }
         th.update_sized::<S>(p, &hcs.t_i);
         hcs.zeta0 = th.cooling.update::<S>(p, &th.w);
@@ -1089,7 +1179,7 @@ impl HcsDerivatives {
 
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        let r = p.most_abundant();
+        let r = th.reference;
         // ∂ζ_k/∂ln T_l and Z_ij in one pass over pairs, then ∂ζ_i/∂n_k and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k
         // (the δ terms D_k from the solver's tables); the part through ∂T_l/∂n_k follows the solve.
         let tables = &th.cooling;
