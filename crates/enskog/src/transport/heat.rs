@@ -18,8 +18,9 @@
 //! needed summed is contracted in one pass over the finished tables: the whole right-hand side of
 //! the λ system and every part of λ^c but Σ_i K_i[λ^k, ·], which needs only the column sums of the
 //! transfer table. What remains O(s³) are the products of pair tables with the s × s coefficients
-//! of L and D_q (one kernel, [`add_products`], specialised for every s ≤ 12 like the LU kernels)
-//! and the gradient sum of the Dufour source ([`DufourSource`]).
+//! of L and D_q (one kernel, [`add_products`], specialised for every s ≤ 12 like the LU kernels;
+//! for odd s the products with a common left factor in pairs, [`add_product_pairs`]) and the
+//! gradient sum of the Dufour source ([`DufourSource`]).
 
 use crate::Error;
 use crate::hcs::HcsDerivatives;
@@ -324,10 +325,8 @@ impl HeatFlux {
             }
         }
         let (y, n_dt) = (&*tb.y, &*tb.n_dt);
-        // r^L = (ω-drive)·D^F.
         let rl = &mut self.mobility_kinetic.as_mut_slice()[..s * s];
         rl.fill(0.0);
-        add_products::<S, 1>(s, [(omega, df)], rl);
         // r^q: row by row (the gradient sums of G through `Nonuniform`), then the ∂T and ω sums.
         let rq = &mut self.dufour_kinetic.as_mut_slice()[..s * s];
         let (dzeta0, lb) = (&der.dzeta0[..s], &self.lambda_bar.as_slice()[..s]);
@@ -346,7 +345,15 @@ impl HeatFlux {
                 _ => source.write_any(s, rq),
             }
         }
-        add_products::<S, 2>(s, [(kst, n_dt), (omega, y)], rq);
+        // r^L = (ω-drive)·D^F and the ∂T and ω sums of r^q, kst·n∂T + (ω-drive)·Y: for odd s the
+        // products with the common factor ω-drive in one pass ([`add_product_pairs`]).
+        if s % 2 == 1 {
+            add_products::<S, 1>(s, [(kst, n_dt)], rq);
+            add_product_pairs::<S, 1>(s, [(omega, df, y)], rl, rq);
+        } else {
+            add_products::<S, 1>(s, [(omega, df)], rl);
+            add_products::<S, 2>(s, [(kst, n_dt), (omega, y)], rq);
+        }
         self.lu.load_shifted::<S>(&self.tables.gamma, -0.5 * zeta0);
         self.lu.factor::<S>("thermal mobility (L_ij)")?;
         self.lu.substitute::<S>(&mut self.mobility_kinetic);
@@ -360,9 +367,14 @@ impl HeatFlux {
         // L^c = K[L^k, D^F]; D_q^c = K[D_q^k, Y] + (−C_ij/T², already in place).
         let lc = &mut self.mobility_collisional.as_mut_slice()[..s * s];
         lc.fill(0.0);
-        add_products::<S, 2>(s, [(tx, &*lk), (ty, df)], lc);
         let dc = &mut self.dufour_collisional.as_mut_slice()[..s * s];
-        add_products::<S, 3>(s, [(tx, &*dk), (ty, y), (ct, n_dt)], dc);
+        if s % 2 == 1 {
+            add_product_pairs::<S, 2>(s, [(tx, &*lk, &*dk), (ty, df, y)], lc, dc);
+            add_products::<S, 1>(s, [(ct, n_dt)], dc);
+        } else {
+            add_products::<S, 2>(s, [(tx, &*lk), (ty, df)], lc);
+            add_products::<S, 3>(s, [(tx, &*dk), (ty, y), (ct, n_dt)], dc);
+        }
         Ok(())
     }
 }
@@ -469,6 +481,66 @@ fn products_sized<const N: usize, const K: usize>(terms: [(&[f64], &[f64]); K], 
         }
         r0.copy_from_slice(&acc0);
         r1.copy_from_slice(&acc1);
+    }
+}
+
+/// The pairs of products with a common left factor, out0_ij += Σ_k Σ_l A_k,il B0_k,lj and
+/// out1_ij += Σ_k Σ_l A_k,il B1_k,lj for the terms (A_k, B0_k, B1_k), all s × s row-major: each
+/// coefficient A_k,il is loaded once for both rows B0_k,l and B1_k,l (for odd s, where the row
+/// pairing of [`add_products`] measured slower). Every entry sums its terms in the same order as
+/// [`add_products`] would.
+#[inline(always)]
+fn add_product_pairs<const S: usize, const K: usize>(
+    s: usize,
+    terms: [(&[f64], &[f64], &[f64]); K],
+    out0: &mut [f64],
+    out1: &mut [f64],
+) {
+    match sized::<S>(s) {
+        1 => product_pairs_sized::<1, K>(terms, out0, out1),
+        3 => product_pairs_sized::<3, K>(terms, out0, out1),
+        5 => product_pairs_sized::<5, K>(terms, out0, out1),
+        7 => product_pairs_sized::<7, K>(terms, out0, out1),
+        9 => product_pairs_sized::<9, K>(terms, out0, out1),
+        11 => product_pairs_sized::<11, K>(terms, out0, out1),
+        // Even s: the products one by one (with their row pairing).
+        _ => {
+            add_products::<S, K>(s, terms.map(|t| (t.0, t.1)), out0);
+            add_products::<S, K>(s, terms.map(|t| (t.0, t.2)), out1);
+        }
+    }
+}
+
+/// [`add_product_pairs`] for s = N: output rows i of both products accumulate together in
+/// registers over the rows l of the B_k.
+#[inline(always)]
+fn product_pairs_sized<const N: usize, const K: usize>(
+    terms: [(&[f64], &[f64], &[f64]); K],
+    out0: &mut [f64],
+    out1: &mut [f64],
+) {
+    let (out0, out1) = (&mut out0[..N * N], &mut out1[..N * N]);
+    let a: [&[f64]; K] = terms.map(|t| &t.0[..N * N]);
+    let b0: [&[f64]; K] = terms.map(|t| &t.1[..N * N]);
+    let b1: [&[f64]; K] = terms.map(|t| &t.2[..N * N]);
+    for i in 0..N {
+        let (r0, r1) = (&mut out0[i * N..][..N], &mut out1[i * N..][..N]);
+        let mut acc = [[0.0; N]; 2];
+        acc[0].copy_from_slice(r0);
+        acc[1].copy_from_slice(r1);
+        for l in 0..N {
+            for k in 0..K {
+                let (c, b0_l, b1_l) = (a[k][i * N + l], &b0[k][l * N..][..N], &b1[k][l * N..][..N]);
+                for j in 0..N {
+                    acc[0][j] += c * b0_l[j];
+                }
+                for j in 0..N {
+                    acc[1][j] += c * b1_l[j];
+                }
+            }
+        }
+        r0.copy_from_slice(&acc[0]);
+        r1.copy_from_slice(&acc[1]);
     }
 }
 
