@@ -189,7 +189,8 @@ impl HeatFlux {
     /// P⁽³⁾ = x((d+2)u + 9 − 4x) − (2d+4)u − 3 and P⁽⁴⁾ = x(4x − 9) + 3 (the same polynomials,
     /// expanded and regrouped; (ε(1+t) − 1)(4ε(1+t) + 1) = (x − 1)(4x + 1)). The systems need
     /// ω̂_ij = n_i(ω_ij − ζ⁽⁰⁾δ_ij)/(n_jT_j), formed without dividing by a zero density: writing
-    /// ω_ij = δ_ij a_i + n_j b_ij, ω̂_ij = δ_ij (a_i + n_i b_ii − ζ⁽⁰⁾)/T_i + (1 − δ_ij) n_i b_ij/T_j.
+    /// ω_ij = δ_ij a_i + n_j b_ij, ω̂_ij = n_i b_ij/T_j + δ_ij (a_i − ζ⁽⁰⁾)/T_i (the diagonal's n_i b_ii/T_i
+    /// written with the off-diagonal entries, a_i added to it).
     /// `omega_drive` holds the weights −((d+2)/2)(T_i²/m_i) ω̂_ij with which every right-hand side
     /// carries it (module docs).
     ///
@@ -604,7 +605,7 @@ fn sonine_operators(
         let drive = -h * t_i[i] * t_i[i] / m[i];
         let (g_diag_f, g_off_f) = (c_gamma * s_i[i], 3.0 * n[i] * m[i] * c_gamma * s_i[i]);
         let (w_diag_f, w_off_f) = (c_omega * s_i[i] * drive, c_omega * s_i[i] * drive * n[i]);
-        let (mut g_diag, mut a, mut b_ii) = (0.0, 0.0, 0.0);
+        let (mut g_diag, mut a) = (0.0, 0.0);
         for j in 0..s {
             let ij = i * s + j;
             let (e, t) = (eps[ij], tt[ij]);
@@ -621,17 +622,13 @@ fn sonine_operators(
             let p4 = x * (x4 - 9.0) + 3.0;
             a += n[j] * q * p3;
             let b = q * t * p4;
-            // Written for every j (no branch in the loop); the diagonal is overwritten below,
-            // where b_ii joins a_i (ω_ii = a_i + n_i b_ii).
+            // Written for every j (no branch in the loop): on the diagonal it is the n_i b_ii part
+            // of ω_ii = a_i + n_i b_ii (w_off_f = w_diag_f n_i), to which the a_i part is added below.
             omega[ij] = w_off_f * b / t_i[j];
-            if i == j {
-                b_ii = b;
-            }
         }
         let ii = i * s + i;
-        a += n[i] * b_ii;
         gamma[ii] += g_diag_f * g_diag;
-        omega[ii] = (w_diag_f * a - zeta0 * drive) / t_i[i];
+        omega[ii] += (w_diag_f * a - zeta0 * drive) / t_i[i];
         rhs[i] = h * n[i] * t_i[i] * t_i[i] / m[i] * inv_t;
     }
 }
