@@ -185,9 +185,13 @@ impl HeatFlux {
     /// ω_ij = −(4B/(d(d+2)))[δ_ij Σ_k n_kχ_ikσ_ik^(d−1)(s_i/w_ik)ε_ik P⁽³⁾_ik + n_jχ_ijσ_ij^(d−1)(s_i/w_ij)ε_ij t_ij P⁽⁴⁾_ij],
     /// P⁽³⁾ = dε(1+t)² − 2d(1+t) − 4ε²(1+t)² + 2εt² + 13εt + 11ε − 4t − 7, P⁽⁴⁾ = 4ε²(1+t)² − 9ε(1+t) + 3
     /// (ω couples the heat flux to the mass flux). The polynomials are evaluated in u = 1+t and
-    /// x = ε(1+t), in which they are P⁽¹⁾ = x((3d+24)u + 9 − 12x) − u((6d+12)u + 2d + 16) + 3,
-    /// P⁽³⁾ = x((d+2)u + 9 − 4x) − (2d+4)u − 3 and P⁽⁴⁾ = x(4x − 9) + 3 (the same polynomials,
-    /// expanded and regrouped; (ε(1+t) − 1)(4ε(1+t) + 1) = (x − 1)(4x + 1)). The systems need
+    /// x = ε(1+t), through the factor G = (x − 1)(4x + 1) = (ε(1+t) − 1)(4ε(1+t) + 1) of γ_ij (i ≠ j):
+    /// P⁽¹⁾ = u((3d+24)x − (6d+12)u − (2d+16)) − 3G, P⁽⁴⁾ = G − 6x + 4 and
+    /// P⁽³⁾ = (d+2)u(x − 2) − P⁽⁴⁾ (the same polynomials, expanded in x, u and regrouped:
+    /// P⁽¹⁾ = (3d+24)xu + 9x − 12x² − (6d+12)u² − (2d+16)u + 3, P⁽³⁾ = (d+2)xu + 9x − 4x² − (2d+4)u − 3,
+    /// P⁽⁴⁾ = 4x² − 9x + 3, G = 4x² − 3x − 1). So Σ_k of γ_ii takes n_k q_ik P⁽¹⁾_ik/u_ik
+    /// = n_k (q_ik((3d+24)x − (6d+12)u − (2d+16)) − 3 q_ikG_ik/u_ik), the last product shared with
+    /// γ_ik (q = χσ^(d−1)ε/w). The systems need
     /// ω̂_ij = n_i(ω_ij − ζ⁽⁰⁾δ_ij)/(n_jT_j), formed without dividing by a zero density: writing
     /// ω_ij = δ_ij a_i + n_j b_ij, ω̂_ij = n_i b_ij/T_j + δ_ij (a_i − ζ⁽⁰⁾)/T_i (the diagonal's n_i b_ii/T_i
     /// written with the off-diagonal entries, a_i added to it).
@@ -598,9 +602,9 @@ fn sonine_operators(
     let (eps, tt, w, chi, sigma_dm1) =
         (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s]);
     let (gamma, omega, rhs) = (&mut gamma[..s * s], &mut omega[..s * s], &mut rhs[..s]);
-    // The coefficients of P⁽¹⁾, P⁽³⁾ in u = 1+t, x = εu (see [`HeatFlux::pair_terms`]).
+    // The coefficients of P⁽¹⁾, P⁽³⁾ in u = 1+t, x = εu and G (see [`HeatFlux::pair_terms`]).
     let (a1, b1, c1) = (3.0 * d + 24.0, 6.0 * d + 12.0, 2.0 * d + 16.0);
-    let (a3, b3) = (d + 2.0, 2.0 * d + 4.0);
+    let a3 = d + 2.0;
     for i in 0..s {
         let drive = -h * t_i[i] * t_i[i] / m[i];
         let (g_diag_f, g_off_f) = (c_gamma * s_i[i], 3.0 * n[i] * m[i] * c_gamma * s_i[i]);
@@ -611,15 +615,14 @@ fn sonine_operators(
             let (e, t) = (eps[ij], tt[ij]);
             let u = 1.0 + t;
             let x = e * u;
-            let x4 = 4.0 * x;
-            // χ_ijσ_ij^(d−1)ε_ij/w_ij, common to both operators.
+            let g = (x - 1.0) * (4.0 * x + 1.0);
+            // χ_ijσ_ij^(d−1)ε_ij/w_ij, common to both operators, and qG/u.
             let q = chi[ij] * sigma_dm1[ij] * e / w[ij];
-            let qu = q / u;
-            let p1 = x * (a1 * u + 9.0 - 3.0 * x4) - u * (b1 * u + c1) + 3.0;
-            g_diag += n[j] * qu * p1;
-            gamma[ij] = g_off_f * qu / m[j] * (x - 1.0) * (x4 + 1.0);
-            let p3 = x * (a3 * u + 9.0 - x4) - b3 * u - 3.0;
-            let p4 = x * (x4 - 9.0) + 3.0;
+            let qg_u = q / u * g;
+            g_diag += n[j] * (q * (a1 * x - b1 * u - c1) - 3.0 * qg_u);
+            gamma[ij] = g_off_f * qg_u / m[j];
+            let p4 = g - 6.0 * x + 4.0;
+            let p3 = a3 * u * (x - 2.0) - p4;
             a += n[j] * q * p3;
             let b = q * t * p4;
             // Written for every j (no branch in the loop): on the diagonal it is the n_i b_ii part
