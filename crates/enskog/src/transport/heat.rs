@@ -211,8 +211,9 @@ impl HeatFlux {
     /// CT_ip = −(G_d(d+1)/μ_pi)(s_is_p/w_ip)[6εμ_pi(1+t) − 3ε(1+t) + 6μ_pi t + 2μ_pi] (seed Eq. f.28
     /// with Maxwellians), CPT_ip = CT_ip/(s_pm_p), and
     /// CP1_ip = −(G_d(d+1)/μ_pi) s_i w_ip [2εμ_pi(1+t) − ε(1+t) + 2μ_pi(t−1)] (seed Eq. f.29), ε = ε_ip,
-    /// t = t_ip; the brackets are evaluated as 3ε(1+t)(2μ_pi − 1) + 2μ_pi(3t + 1) and
-    /// ε(1+t)(2μ_pi − 1) + 2μ_pi(t − 1), with 2μ_pi − 1 = −(μ_ip − μ_pi) (shared with k⁽⁴⁾).
+    /// t = t_ip; the brackets are evaluated as B = ε(1+t)(2μ_pi − 1) + 2μ_pi(t − 1) (CP1) and
+    /// 3ε(1+t)(2μ_pi − 1) + 2μ_pi(3t + 1) = 3B + 8μ_pi (CT), with 2μ_pi − 1 = −(μ_ip − μ_pi) (shared
+    /// with k⁽⁴⁾).
     ///
     /// **Dufour kernels** (spec §13), K_il = n_in_lχ_ilσ_il^d:
     /// K_il[KS1] = (3√πB/2) K_il T_is_i ε(ε(1+t) − 2)(ε(1+t) − 1),
@@ -704,9 +705,10 @@ fn transfer_coefficients(
             // Density part: CP1_ij m_j and CT_ij/s_j (2μ_ji − 1 = −(μ_ij − μ_ji)).
             let (e, t, w) = (eps[ij], tt[ij], w[ij]);
             let wg = pa * sigma[ij] * density_f * n[j];
-            let (two_mu, em) = (2.0 * mu_ji, -e * (1.0 + t) * dmu);
-            dc[ij] = wg * w * (em + two_mu * (t - 1.0));
-            ct[ij] = wg / (w * m[j]) * (3.0 * em + two_mu * (3.0 * t + 1.0));
+            // 3ε(1+t)(2μ_ji − 1) + 2μ_ji(3t + 1) = 3B + 8μ_ji with B = ε(1+t)(2μ_ji − 1) + 2μ_ji(t − 1).
+            let bracket = -e * (1.0 + t) * dmu + 2.0 * mu_ji * (t - 1.0);
+            dc[ij] = wg * w * bracket;
+            ct[ij] = wg / (w * m[j]) * (3.0 * bracket + 8.0 * mu_ji);
         }
     }
 }
