@@ -332,7 +332,6 @@ impl HeatFlux {
         }
         let (y, n_dt) = (&*tb.y, &*tb.n_dt);
         let rl = &mut self.mobility_kinetic.as_mut_slice()[..s * s];
-        rl.fill(0.0);
         // r^q: row by row (the gradient sums of G through `Nonuniform`), then the ∂T and ω sums.
         let rq = &mut self.dufour_kinetic.as_mut_slice()[..s * s];
         let (dzeta0, lb) = (&der.dzeta0[..s], &self.lambda_bar.as_slice()[..s]);
@@ -357,6 +356,7 @@ impl HeatFlux {
             add_products::<S, 1>(s, [(kst, n_dt)], rq);
             add_product_pairs::<S, 1>(s, [(omega, df, y)], rl, rq);
         } else {
+            rl.fill(0.0);
             add_products::<S, 1>(s, [(omega, df)], rl);
             add_products::<S, 2>(s, [(kst, n_dt), (omega, y)], rq);
         }
@@ -372,12 +372,12 @@ impl HeatFlux {
         complete_kinetic(s, h, s_i, y, dk);
         // L^c = K[L^k, D^F]; D_q^c = K[D_q^k, Y] + (−C_ij/T², already in place).
         let lc = &mut self.mobility_collisional.as_mut_slice()[..s * s];
-        lc.fill(0.0);
         let dc = &mut self.dufour_collisional.as_mut_slice()[..s * s];
         if s % 2 == 1 {
             add_product_pairs::<S, 2>(s, [(tx, &*lk, &*dk), (ty, df, y)], lc, dc);
             add_products::<S, 1>(s, [(ct, n_dt)], dc);
         } else {
+            lc.fill(0.0);
             add_products::<S, 2>(s, [(tx, &*lk), (ty, df)], lc);
             add_products::<S, 3>(s, [(tx, &*dk), (ty, y), (ct, n_dt)], dc);
         }
@@ -490,8 +490,8 @@ fn products_sized<const N: usize, const K: usize>(terms: [(&[f64], &[f64]); K], 
     }
 }
 
-/// The pairs of products with a common left factor, out0_ij += Σ_k Σ_l A_k,il B0_k,lj and
-/// out1_ij += Σ_k Σ_l A_k,il B1_k,lj for the terms (A_k, B0_k, B1_k), all s × s row-major: each
+/// The pairs of products with a common left factor, out0_ij = Σ_k Σ_l A_k,il B0_k,lj (written, not
+/// added to) and out1_ij += Σ_k Σ_l A_k,il B1_k,lj for the terms (A_k, B0_k, B1_k), all s × s row-major: each
 /// coefficient A_k,il is loaded once for both rows B0_k,l and B1_k,l (for odd s, where the row
 /// pairing of [`add_products`] measured slower). Every entry sums its terms in the same order as
 /// [`add_products`] would.
@@ -511,6 +511,7 @@ fn add_product_pairs<const S: usize, const K: usize>(
         11 => product_pairs_sized::<11, K>(terms, out0, out1),
         // Even s: the products one by one (with their row pairing).
         _ => {
+            out0[..s * s].fill(0.0);
             add_products::<S, K>(s, terms.map(|t| (t.0, t.1)), out0);
             add_products::<S, K>(s, terms.map(|t| (t.0, t.2)), out1);
         }
@@ -532,7 +533,6 @@ fn product_pairs_sized<const N: usize, const K: usize>(
     for i in 0..N {
         let (r0, r1) = (&mut out0[i * N..][..N], &mut out1[i * N..][..N]);
         let mut acc = [[0.0; N]; 2];
-        acc[0].copy_from_slice(r0);
         acc[1].copy_from_slice(r1);
         for l in 0..N {
             for k in 0..K {
