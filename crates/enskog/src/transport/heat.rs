@@ -608,10 +608,13 @@ fn sonine_operators(
     // The coefficients of P⁽¹⁾, P⁽³⁾ in u = 1+t, x = εu and G (see [`HeatFlux::pair_terms`]).
     let (a1, b1, c1) = (3.0 * d + 24.0, 6.0 * d + 12.0, 2.0 * d + 16.0);
     let a3 = d + 2.0;
+    // Per row with s_i = T_i/m_i: T_i²/m_i = T_is_i and m_is_i = T_i.
+    let g_off_c = 3.0 * c_gamma;
     for i in 0..s {
-        let drive = -h * t_i[i] * t_i[i] / m[i];
-        let (g_diag_f, g_off_f) = (c_gamma * s_i[i], 3.0 * n[i] * m[i] * c_gamma * s_i[i]);
-        let (w_diag_f, w_off_f) = (c_omega * s_i[i] * drive, c_omega * s_i[i] * drive * n[i]);
+        let drive = -h * t_i[i] * s_i[i];
+        let (g_diag_f, g_off_f) = (c_gamma * s_i[i], g_off_c * n[i] * t_i[i]);
+        let w_diag_f = c_omega * s_i[i] * drive;
+        let w_off_f = w_diag_f * n[i];
         let (mut g_diag, mut a) = (0.0, 0.0);
         for j in 0..s {
             let ij = i * s + j;
@@ -635,7 +638,7 @@ fn sonine_operators(
         let ii = i * s + i;
         gamma[ii] += g_diag_f * g_diag;
         omega[ii] += (w_diag_f * a - zeta0 * drive) / t_i[i];
-        rhs[i] = h * n[i] * t_i[i] * t_i[i] / m[i] * inv_t;
+        rhs[i] = -drive * n[i] * inv_t;
     }
 }
 
@@ -684,15 +687,21 @@ fn transfer_coefficients(
     let (eps, tt, w, chi) = (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s]);
     let (mu, alpha, sigma, sigma_d) = (&p.mu[..s * s], &p.alpha[..s * s], &p.sigma[..s * s], &p.sigma_d[..s * s]);
     let (tx, ty, ct, dc) = (&mut tx[..s * s], &mut ty[..s * s], &mut ct[..s * s], &mut dc[..s * s]);
+    // The per-row factors below as n_i (or n_i s_i, n_i T_i) times constants of the state.
+    let (c_x4, c_x2) = (0.5 * c.b4, C_Q * k2_per_n / 8.0);
+    let (c_y4, c_y2) = (0.25 * c.b4 * (d + 2.0), k2_per_n * (d + 2.0) / 8.0);
+    let c_density = -c.b3 / d * g * inv_t2 / 8.0;
     for i in 0..s {
-        let y_scale = (d + 2.0) * t_i[i] / m[i];
         // x_ij = (Π_ij/m_j)(2k⁽⁴⁾ + c_q μ_ji k⁽²⁾) = p_ij (x4 (1−α_ij)(μ_ij − μ_ji) + x2 μ_ji) with
-        // p_ij = 8Π_ij/m_j = (1+α_ij)σ_ij^dχ_ij μ_ij, and y_ij likewise (k⁽⁴⁾, k⁽²⁾ ∝ n_i).
-        let (x4, x2) = (0.5 * c.b4 * n[i], C_Q * k2_per_n * n[i] / 8.0);
-        let (y4, y2) = (0.25 * c.b4 * n[i] * y_scale, k2_per_n * n[i] * y_scale / 8.0);
+        // p_ij = 8Π_ij/m_j = (1+α_ij)σ_ij^dχ_ij μ_ij, and y_ij likewise (k⁽⁴⁾, k⁽²⁾ ∝ n_i; the
+        // factor (d+2)T_i/m_i of y is (d+2)s_i).
+        let ns = n[i] * s_i[i];
+        let (x4, x2) = (c_x4 * n[i], c_x2 * n[i]);
+        let (y4, y2) = (c_y4 * ns, c_y2 * ns);
         // With −1/T², the factor of both density tables, times m_i: the weight of CP1_ij m_j and
-        // CT_ij/s_j is (Π_ij/m_j)σ_ij (density_f) n_j m_j/μ_ji = (p_ij/μ_ij) σ_ij (density_f m_i/8) n_j.
-        let density_f = -c.b3 / d * n[i] * g * s_i[i] * inv_t2 * m[i] / 8.0;
+        // CT_ij/s_j is (Π_ij/m_j)σ_ij (density_f) n_j m_j/μ_ji = (p_ij/μ_ij) σ_ij (density_f m_i/8) n_j,
+        // with n_i s_i m_i = n_i T_i.
+        let density_f = c_density * n[i] * t_i[i];
         for j in 0..s {
             let ij = i * s + j;
             let (mu_ij, mu_ji, a) = (mu[ij], mu[j * s + i], alpha[ij]);
