@@ -355,7 +355,8 @@ impl HeatFlux {
         // r^L = (ω-drive)·D^F and the ∂T and ω sums of r^q, kst·n∂T + (ω-drive)·Y: for odd s the
         // products with the common factor ω-drive in one pass ([`add_product_pairs`]).
         if s % 2 == 1 {
-            add_products::<S, 1>(s, [(kst, n_dt)], rq);
+            let dc = &mut self.dufour_collisional.as_mut_slice()[..s * s];
+            add_products_shared_right::<S>(s, (kst, ct, n_dt), rq, dc);
             add_product_pairs::<S, 1>(s, [(omega, df, y)], rl, rq);
         } else {
             rl.fill(0.0);
@@ -377,7 +378,6 @@ impl HeatFlux {
         let dc = &mut self.dufour_collisional.as_mut_slice()[..s * s];
         if s % 2 == 1 {
             add_product_pairs::<S, 2>(s, [(tx, &*lk, &*dk), (ty, df, y)], lc, dc);
-            add_products::<S, 1>(s, [(ct, n_dt)], dc);
         } else {
             lc.fill(0.0);
             add_products::<S, 2>(s, [(tx, &*lk), (ty, df)], lc);
@@ -549,6 +549,39 @@ fn product_pairs_sized<const N: usize, const K: usize>(
         }
         r0.copy_from_slice(&acc[0]);
         r1.copy_from_slice(&acc[1]);
+    }
+}
+
+/// out0 += A0·B and out1 += A1·B (s × s row-major) in one pass for s = S = 1, 3, each row of B
+/// loaded once for both; else the two [`add_products`] (for s = 5 the pass measured slower, from
+/// register pressure, and even s has the row pairing).
+#[inline(always)]
+fn add_products_shared_right<const S: usize>(
+    s: usize,
+    (a0, a1, b): (&[f64], &[f64], &[f64]),
+    out0: &mut [f64],
+    out1: &mut [f64],
+) {
+    if S == 0 || S.is_multiple_of(2) || S > 3 {
+        add_products::<S, 1>(s, [(a0, b)], out0);
+        return add_products::<S, 1>(s, [(a1, b)], out1);
+    }
+    let (a0, a1, b) = (&a0[..S * S], &a1[..S * S], &b[..S * S]);
+    let (out0, out1) = (&mut out0[..S * S], &mut out1[..S * S]);
+    for i in 0..S {
+        let (r0, r1) = (&mut out0[i * S..][..S], &mut out1[i * S..][..S]);
+        let (mut acc0, mut acc1) = ([0.0; S], [0.0; S]);
+        acc0.copy_from_slice(r0);
+        acc1.copy_from_slice(r1);
+        for l in 0..S {
+            let (c0, c1, b_l) = (a0[i * S + l], a1[i * S + l], &b[l * S..][..S]);
+            for j in 0..S {
+                acc0[j] += c0 * b_l[j];
+                acc1[j] += c1 * b_l[j];
+            }
+        }
+        r0.copy_from_slice(&acc0);
+        r1.copy_from_slice(&acc1);
     }
 }
 
