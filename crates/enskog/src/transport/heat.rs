@@ -192,8 +192,8 @@ impl HeatFlux {
     /// P⁽³⁾ = (d+2)u(x − 2) − P⁽⁴⁾ (the same polynomials, expanded in x, u and regrouped:
     /// P⁽¹⁾ = (3d+24)xu + 9x − 12x² − (6d+12)u² − (2d+16)u + 3, P⁽³⁾ = (d+2)xu + 9x − 4x² − (2d+4)u − 3,
     /// P⁽⁴⁾ = 4x² − 9x + 3, G = 4x² − 3x − 1). So Σ_k of γ_ii takes n_k q_ik P⁽¹⁾_ik/u_ik
-    /// = n_k (q_ik((3d+24)x − (6d+12)u − (2d+16)) − 3 q_ikG_ik/u_ik), the last product shared with
-    /// γ_ik (q = χσ^(d−1)ε/w). The systems need
+    /// = 3 n_k (q_ik((d+8)x − (2d+4)u − (2d+16)/3) − q_ikG_ik/u_ik), the factor 3 in the row factor
+    /// of γ_ii as in that of γ_ik, and q_ikG_ik/u_ik shared with γ_ik (q = χσ^(d−1)ε/w). The systems need
     /// ω̂_ij = n_i(ω_ij − ζ⁽⁰⁾δ_ij)/(n_jT_j), formed without dividing by a zero density: writing
     /// ω_ij = δ_ij a_i + n_j b_ij, ω̂_ij = n_i b_ij/T_j + δ_ij (a_i − ζ⁽⁰⁾)/T_i (the diagonal's n_i b_ii/T_i
     /// written with the off-diagonal entries, a_i added to it).
@@ -639,13 +639,14 @@ fn sonine_operators(
         (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s]);
     let (gamma, omega, rhs) = (&mut gamma[..s * s], &mut omega[..s * s], &mut rhs[..s]);
     // The coefficients of P⁽¹⁾, P⁽³⁾ in u = 1+t, x = εu and G (see [`HeatFlux::pair_terms`]).
-    let (a1, b1, c1) = (3.0 * d + 24.0, 6.0 * d + 12.0, 2.0 * d + 16.0);
+    // P⁽¹⁾ = 3(u((d+8)x − (2d+4)u − (2d+16)/3) − G), the 3 in the row factor of γ_ii.
+    let (a1, b1, c1) = (d + 8.0, 2.0 * d + 4.0, (2.0 * d + 16.0) / 3.0);
     let a3 = d + 2.0;
     // Per row with s_i = T_i/m_i: T_i²/m_i = T_is_i and m_is_i = T_i.
-    let g_off_c = 3.0 * c_gamma;
+    let c_gamma3 = 3.0 * c_gamma;
     for i in 0..s {
         let drive = -h * t_i[i] * s_i[i];
-        let (g_diag_f, g_off_f) = (c_gamma * s_i[i], g_off_c * n[i] * t_i[i]);
+        let (g_diag_f, g_off_f) = (c_gamma3 * s_i[i], c_gamma3 * n[i] * t_i[i]);
         let w_diag_f = c_omega * s_i[i] * drive;
         let w_off_f = w_diag_f * n[i];
         let (mut g_diag, mut a) = (0.0, 0.0);
@@ -658,7 +659,7 @@ fn sonine_operators(
             // χ_ijσ_ij^(d−1)ε_ij/w_ij, common to both operators, and qG/u.
             let q = chi[ij] * sigma_dm1[ij] * e / w[ij];
             let qg_u = q / u * g;
-            g_diag += n[j] * (q * (a1 * x - b1 * u - c1) - 3.0 * qg_u);
+            g_diag += n[j] * (q * (a1 * x - b1 * u - c1) - qg_u);
             gamma[ij] = g_off_f * qg_u / m[j];
             let p4 = g - 6.0 * x + 4.0;
             let p3 = a3 * u * (x - 2.0) - p4;
