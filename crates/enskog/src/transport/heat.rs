@@ -19,7 +19,8 @@
 //! the λ system and every part of λ^c but Σ_i K_i[λ^k, ·], which needs only the column sums of the
 //! transfer table. What remains O(s³) are the products of pair tables with the s × s coefficients
 //! of L and D_q (one kernel, [`add_products`], specialised for every s ≤ 12 like the LU kernels;
-//! for odd s the products with a common left factor in pairs, [`add_product_pairs`]) and the
+//! for odd s the products with a common factor in pairs, [`add_product_pairs`] and
+//! [`add_products_shared_right`]) and the
 //! gradient sum of the Dufour source ([`DufourSource`]).
 
 use crate::Error;
@@ -353,7 +354,8 @@ impl HeatFlux {
             }
         }
         // r^L = (ω-drive)·D^F and the ∂T and ω sums of r^q, kst·n∂T + (ω-drive)·Y: for odd s the
-        // products with the common factor ω-drive in one pass ([`add_product_pairs`]).
+        // products with the common factor ω-drive in one pass ([`add_product_pairs`]), and those
+        // with n∂T, kst·n∂T and the ∂T sum ct·n∂T of D_q^c (onto −C/T², see below), in another.
         if s % 2 == 1 {
             let dc = &mut self.dufour_collisional.as_mut_slice()[..s * s];
             add_products_shared_right::<S>(s, (kst, ct, n_dt), rq, dc);
@@ -373,7 +375,8 @@ impl HeatFlux {
             (&mut self.mobility_kinetic.as_mut_slice()[..s * s], &mut self.dufour_kinetic.as_mut_slice()[..s * s]);
         complete_kinetic(s, h, s_i, df, lk);
         complete_kinetic(s, h, s_i, y, dk);
-        // L^c = K[L^k, D^F]; D_q^c = K[D_q^k, Y] + (−C_ij/T², already in place).
+        // L^c = K[L^k, D^F]; D_q^c = K[D_q^k, Y] + (−C_ij/T², already in place, for odd s with its
+        // ∂T sum).
         let lc = &mut self.mobility_collisional.as_mut_slice()[..s * s];
         let dc = &mut self.dufour_collisional.as_mut_slice()[..s * s];
         if s % 2 == 1 {
