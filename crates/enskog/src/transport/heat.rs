@@ -18,8 +18,10 @@
 //! needed summed is contracted in one pass over the finished tables: the whole right-hand side of
 //! the λ system and every part of λ^c but Σ_i K_i[λ^k, ·], which needs only the column sums of the
 //! transfer table. What remains O(s³) are the products of pair tables with the s × s coefficients
-//! of L and D_q (one kernel, [`add_products`], specialised for every s ≤ 12 like the LU kernels)
-//! and the gradient sum of the Dufour source ([`DufourSource`]).
+//! of L and D_q (one kernel, [`add_products`], specialised for every s ≤ 12 like the LU kernels;
+//! for odd s the products with a common factor in pairs, [`add_product_pairs`] and
+//! [`add_products_shared_right`]) and the
+//! gradient sum of the Dufour source ([`DufourSource`]).
 
 use crate::Error;
 use crate::hcs::HcsDerivatives;
@@ -150,7 +152,9 @@ impl HeatFlux {
         crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0, mass, der, nonuniform))
     }
 
-    /// [`HeatFlux::update`] for s = S known at compile time (S = 0: any s).
+    /// [`HeatFlux::update`] for s = S known at compile time (S = 0: any s), inlined into its dispatch
+    /// (one frame per call; measured cheaper than one frame per size).
+    #[inline(always)]
     fn update_sized<const S: usize>(
         &mut self,
         p: &Pairs,
@@ -184,11 +188,16 @@ impl HeatFlux {
     /// ω_ij = −(4B/(d(d+2)))[δ_ij Σ_k n_kχ_ikσ_ik^(d−1)(s_i/w_ik)ε_ik P⁽³⁾_ik + n_jχ_ijσ_ij^(d−1)(s_i/w_ij)ε_ij t_ij P⁽⁴⁾_ij],
     /// P⁽³⁾ = dε(1+t)² − 2d(1+t) − 4ε²(1+t)² + 2εt² + 13εt + 11ε − 4t − 7, P⁽⁴⁾ = 4ε²(1+t)² − 9ε(1+t) + 3
     /// (ω couples the heat flux to the mass flux). The polynomials are evaluated in u = 1+t and
-    /// x = ε(1+t), in which they are P⁽¹⁾ = x((3d+24)u + 9 − 12x) − u((6d+12)u + 2d + 16) + 3,
-    /// P⁽³⁾ = x((d+2)u + 9 − 4x) − (2d+4)u − 3 and P⁽⁴⁾ = x(4x − 9) + 3 (the same polynomials,
-    /// expanded and regrouped; (ε(1+t) − 1)(4ε(1+t) + 1) = (x − 1)(4x + 1)). The systems need
+    /// x = ε(1+t), through the factor G = (x − 1)(4x + 1) = (ε(1+t) − 1)(4ε(1+t) + 1) of γ_ij (i ≠ j):
+    /// P⁽¹⁾ = u((3d+24)x − (6d+12)u − (2d+16)) − 3G, P⁽⁴⁾ = G − 6x + 4 and
+    /// P⁽³⁾ = (d+2)u(x − 2) − P⁽⁴⁾ (the same polynomials, expanded in x, u and regrouped:
+    /// P⁽¹⁾ = (3d+24)xu + 9x − 12x² − (6d+12)u² − (2d+16)u + 3, P⁽³⁾ = (d+2)xu + 9x − 4x² − (2d+4)u − 3,
+    /// P⁽⁴⁾ = 4x² − 9x + 3, G = 4x² − 3x − 1). So Σ_k of γ_ii takes n_k q_ik P⁽¹⁾_ik/u_ik
+    /// = 3 n_k (q_ik((d+8)x − (2d+4)u − (2d+16)/3) − q_ikG_ik/u_ik), the factor 3 in the row factor
+    /// of γ_ii as in that of γ_ik, and q_ikG_ik/u_ik shared with γ_ik (q = χσ^(d−1)ε/w). The systems need
     /// ω̂_ij = n_i(ω_ij − ζ⁽⁰⁾δ_ij)/(n_jT_j), formed without dividing by a zero density: writing
-    /// ω_ij = δ_ij a_i + n_j b_ij, ω̂_ij = δ_ij (a_i + n_i b_ii − ζ⁽⁰⁾)/T_i + (1 − δ_ij) n_i b_ij/T_j.
+    /// ω_ij = δ_ij a_i + n_j b_ij, ω̂_ij = n_i b_ij/T_j + δ_ij (a_i − ζ⁽⁰⁾)/T_i (the diagonal's n_i b_ii/T_i
+    /// written with the off-diagonal entries, a_i added to it).
     /// `omega_drive` holds the weights −((d+2)/2)(T_i²/m_i) ω̂_ij with which every right-hand side
     /// carries it (module docs).
     ///
@@ -205,8 +214,9 @@ impl HeatFlux {
     /// CT_ip = −(G_d(d+1)/μ_pi)(s_is_p/w_ip)[6εμ_pi(1+t) − 3ε(1+t) + 6μ_pi t + 2μ_pi] (seed Eq. f.28
     /// with Maxwellians), CPT_ip = CT_ip/(s_pm_p), and
     /// CP1_ip = −(G_d(d+1)/μ_pi) s_i w_ip [2εμ_pi(1+t) − ε(1+t) + 2μ_pi(t−1)] (seed Eq. f.29), ε = ε_ip,
-    /// t = t_ip; the brackets are evaluated as 3ε(1+t)(2μ_pi − 1) + 2μ_pi(3t + 1) and
-    /// ε(1+t)(2μ_pi − 1) + 2μ_pi(t − 1), with 2μ_pi − 1 = −(μ_ip − μ_pi) (shared with k⁽⁴⁾).
+    /// t = t_ip; the brackets are evaluated as B = ε(1+t)(2μ_pi − 1) + 2μ_pi(t − 1) (CP1) and
+    /// 3ε(1+t)(2μ_pi − 1) + 2μ_pi(3t + 1) = 3B + 8μ_pi (CT), with 2μ_pi − 1 = −(μ_ip − μ_pi) (shared
+    /// with k⁽⁴⁾).
     ///
     /// **Dufour kernels** (spec §13), K_il = n_in_lχ_ilσ_il^d:
     /// K_il[KS1] = (3√πB/2) K_il T_is_i ε(ε(1+t) − 2)(ε(1+t) − 1),
@@ -324,10 +334,7 @@ impl HeatFlux {
             }
         }
         let (y, n_dt) = (&*tb.y, &*tb.n_dt);
-        // r^L = (ω-drive)·D^F.
         let rl = &mut self.mobility_kinetic.as_mut_slice()[..s * s];
-        rl.fill(0.0);
-        add_products::<S, 1>(s, [(omega, df)], rl);
         // r^q: row by row (the gradient sums of G through `Nonuniform`), then the ∂T and ω sums.
         let rq = &mut self.dufour_kinetic.as_mut_slice()[..s * s];
         let (dzeta0, lb) = (&der.dzeta0[..s], &self.lambda_bar.as_slice()[..s]);
@@ -346,7 +353,18 @@ impl HeatFlux {
                 _ => source.write_any(s, rq),
             }
         }
-        add_products::<S, 2>(s, [(kst, n_dt), (omega, y)], rq);
+        // r^L = (ω-drive)·D^F and the ∂T and ω sums of r^q, kst·n∂T + (ω-drive)·Y: for odd s the
+        // products with the common factor ω-drive in one pass ([`add_product_pairs`]), and those
+        // with n∂T, kst·n∂T and the ∂T sum ct·n∂T of D_q^c (onto −C/T², see below), in another.
+        if s % 2 == 1 {
+            let dc = &mut self.dufour_collisional.as_mut_slice()[..s * s];
+            add_products_shared_right::<S>(s, (kst, ct, n_dt), rq, dc);
+            add_product_pairs::<S, 1>(s, [(omega, df, y)], rl, rq);
+        } else {
+            rl.fill(0.0);
+            add_products::<S, 1>(s, [(omega, df)], rl);
+            add_products::<S, 2>(s, [(kst, n_dt), (omega, y)], rq);
+        }
         self.lu.load_shifted::<S>(&self.tables.gamma, -0.5 * zeta0);
         self.lu.factor::<S>("thermal mobility (L_ij)")?;
         self.lu.substitute::<S>(&mut self.mobility_kinetic);
@@ -357,12 +375,17 @@ impl HeatFlux {
             (&mut self.mobility_kinetic.as_mut_slice()[..s * s], &mut self.dufour_kinetic.as_mut_slice()[..s * s]);
         complete_kinetic(s, h, s_i, df, lk);
         complete_kinetic(s, h, s_i, y, dk);
-        // L^c = K[L^k, D^F]; D_q^c = K[D_q^k, Y] + (−C_ij/T², already in place).
+        // L^c = K[L^k, D^F]; D_q^c = K[D_q^k, Y] + (−C_ij/T², already in place, for odd s with its
+        // ∂T sum).
         let lc = &mut self.mobility_collisional.as_mut_slice()[..s * s];
-        lc.fill(0.0);
-        add_products::<S, 2>(s, [(tx, &*lk), (ty, df)], lc);
         let dc = &mut self.dufour_collisional.as_mut_slice()[..s * s];
-        add_products::<S, 3>(s, [(tx, &*dk), (ty, y), (ct, n_dt)], dc);
+        if s % 2 == 1 {
+            add_product_pairs::<S, 2>(s, [(tx, &*lk, &*dk), (ty, df, y)], lc, dc);
+        } else {
+            lc.fill(0.0);
+            add_products::<S, 2>(s, [(tx, &*lk), (ty, df)], lc);
+            add_products::<S, 3>(s, [(tx, &*dk), (ty, y), (ct, n_dt)], dc);
+        }
         Ok(())
     }
 }
@@ -472,6 +495,99 @@ fn products_sized<const N: usize, const K: usize>(terms: [(&[f64], &[f64]); K], 
     }
 }
 
+/// The pairs of products with a common left factor, out0_ij = Σ_k Σ_l A_k,il B0_k,lj (written, not
+/// added to) and out1_ij += Σ_k Σ_l A_k,il B1_k,lj for the terms (A_k, B0_k, B1_k), all s × s row-major: each
+/// coefficient A_k,il is loaded once for both rows B0_k,l and B1_k,l (for odd s, where the row
+/// pairing of [`add_products`] measured slower). Every entry sums its terms in the same order as
+/// [`add_products`] would.
+#[inline(always)]
+fn add_product_pairs<const S: usize, const K: usize>(
+    s: usize,
+    terms: [(&[f64], &[f64], &[f64]); K],
+    out0: &mut [f64],
+    out1: &mut [f64],
+) {
+    match sized::<S>(s) {
+        1 => product_pairs_sized::<1, K>(terms, out0, out1),
+        3 => product_pairs_sized::<3, K>(terms, out0, out1),
+        5 => product_pairs_sized::<5, K>(terms, out0, out1),
+        7 => product_pairs_sized::<7, K>(terms, out0, out1),
+        9 => product_pairs_sized::<9, K>(terms, out0, out1),
+        11 => product_pairs_sized::<11, K>(terms, out0, out1),
+        // Even s: the products one by one (with their row pairing).
+        _ => {
+            out0[..s * s].fill(0.0);
+            add_products::<S, K>(s, terms.map(|t| (t.0, t.1)), out0);
+            add_products::<S, K>(s, terms.map(|t| (t.0, t.2)), out1);
+        }
+    }
+}
+
+/// [`add_product_pairs`] for s = N: output rows i of both products accumulate together in
+/// registers over the rows l of the B_k.
+#[inline(always)]
+fn product_pairs_sized<const N: usize, const K: usize>(
+    terms: [(&[f64], &[f64], &[f64]); K],
+    out0: &mut [f64],
+    out1: &mut [f64],
+) {
+    let (out0, out1) = (&mut out0[..N * N], &mut out1[..N * N]);
+    let a: [&[f64]; K] = terms.map(|t| &t.0[..N * N]);
+    let b0: [&[f64]; K] = terms.map(|t| &t.1[..N * N]);
+    let b1: [&[f64]; K] = terms.map(|t| &t.2[..N * N]);
+    for i in 0..N {
+        let (r0, r1) = (&mut out0[i * N..][..N], &mut out1[i * N..][..N]);
+        let mut acc = [[0.0; N]; 2];
+        acc[1].copy_from_slice(r1);
+        for l in 0..N {
+            for k in 0..K {
+                let (c, b0_l, b1_l) = (a[k][i * N + l], &b0[k][l * N..][..N], &b1[k][l * N..][..N]);
+                for j in 0..N {
+                    acc[0][j] += c * b0_l[j];
+                }
+                for j in 0..N {
+                    acc[1][j] += c * b1_l[j];
+                }
+            }
+        }
+        r0.copy_from_slice(&acc[0]);
+        r1.copy_from_slice(&acc[1]);
+    }
+}
+
+/// out0 += A0·B and out1 += A1·B (s × s row-major) in one pass for s = S = 1, 3, each row of B
+/// loaded once for both; else the two [`add_products`] (for s = 5 the pass measured slower, from
+/// register pressure, and even s has the row pairing).
+#[inline(always)]
+fn add_products_shared_right<const S: usize>(
+    s: usize,
+    (a0, a1, b): (&[f64], &[f64], &[f64]),
+    out0: &mut [f64],
+    out1: &mut [f64],
+) {
+    if S == 0 || S.is_multiple_of(2) || S > 3 {
+        add_products::<S, 1>(s, [(a0, b)], out0);
+        return add_products::<S, 1>(s, [(a1, b)], out1);
+    }
+    let (a0, a1, b) = (&a0[..S * S], &a1[..S * S], &b[..S * S]);
+    let (out0, out1) = (&mut out0[..S * S], &mut out1[..S * S]);
+    for i in 0..S {
+        let (r0, r1) = (&mut out0[i * S..][..S], &mut out1[i * S..][..S]);
+        let (mut acc0, mut acc1) = ([0.0; S], [0.0; S]);
+        acc0.copy_from_slice(r0);
+        acc1.copy_from_slice(r1);
+        for l in 0..S {
+            let (c0, c1, b_l) = (a0[i * S + l], a1[i * S + l], &b[l * S..][..S]);
+            for j in 0..S {
+                acc0[j] += c0 * b_l[j];
+                acc1[j] += c1 * b_l[j];
+            }
+        }
+        r0.copy_from_slice(&acc0);
+        r1.copy_from_slice(&acc1);
+    }
+}
+
 /// [`add_products`] for any s (beyond the specialised sizes), over contiguous rows.
 #[inline(never)]
 fn products_any<const K: usize>(s: usize, terms: [(&[f64], &[f64]); K], out: &mut [f64]) {
@@ -525,42 +641,41 @@ fn sonine_operators(
     let (eps, tt, w, chi, sigma_dm1) =
         (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s]);
     let (gamma, omega, rhs) = (&mut gamma[..s * s], &mut omega[..s * s], &mut rhs[..s]);
-    // The coefficients of P⁽¹⁾, P⁽³⁾ in u = 1+t, x = εu (see [`HeatFlux::pair_terms`]).
-    let (a1, b1, c1) = (3.0 * d + 24.0, 6.0 * d + 12.0, 2.0 * d + 16.0);
-    let (a3, b3) = (d + 2.0, 2.0 * d + 4.0);
+    // The coefficients of P⁽¹⁾, P⁽³⁾ in u = 1+t, x = εu and G (see [`HeatFlux::pair_terms`]).
+    // P⁽¹⁾ = 3(u((d+8)x − (2d+4)u − (2d+16)/3) − G), the 3 in the row factor of γ_ii.
+    let (a1, b1, c1) = (d + 8.0, 2.0 * d + 4.0, (2.0 * d + 16.0) / 3.0);
+    let a3 = d + 2.0;
+    // Per row with s_i = T_i/m_i: T_i²/m_i = T_is_i and m_is_i = T_i.
+    let c_gamma3 = 3.0 * c_gamma;
     for i in 0..s {
-        let drive = -h * t_i[i] * t_i[i] / m[i];
-        let (g_diag_f, g_off_f) = (c_gamma * s_i[i], 3.0 * n[i] * m[i] * c_gamma * s_i[i]);
-        let (w_diag_f, w_off_f) = (c_omega * s_i[i] * drive, c_omega * s_i[i] * drive * n[i]);
-        let (mut g_diag, mut a, mut b_ii) = (0.0, 0.0, 0.0);
+        let drive = -h * t_i[i] * s_i[i];
+        let (g_diag_f, g_off_f) = (c_gamma3 * s_i[i], c_gamma3 * n[i] * t_i[i]);
+        let w_diag_f = c_omega * s_i[i] * drive;
+        let w_off_f = w_diag_f * n[i];
+        let (mut g_diag, mut a) = (0.0, 0.0);
         for j in 0..s {
             let ij = i * s + j;
             let (e, t) = (eps[ij], tt[ij]);
             let u = 1.0 + t;
             let x = e * u;
-            let x4 = 4.0 * x;
-            // χ_ijσ_ij^(d−1)ε_ij/w_ij, common to both operators.
+            let g = (x - 1.0) * (4.0 * x + 1.0);
+            // χ_ijσ_ij^(d−1)ε_ij/w_ij, common to both operators, and qG/u.
             let q = chi[ij] * sigma_dm1[ij] * e / w[ij];
-            let qu = q / u;
-            let p1 = x * (a1 * u + 9.0 - 3.0 * x4) - u * (b1 * u + c1) + 3.0;
-            g_diag += n[j] * qu * p1;
-            gamma[ij] = g_off_f * qu / m[j] * (x - 1.0) * (x4 + 1.0);
-            let p3 = x * (a3 * u + 9.0 - x4) - b3 * u - 3.0;
-            let p4 = x * (x4 - 9.0) + 3.0;
+            let qg_u = q / u * g;
+            g_diag += n[j] * (q * (a1 * x - b1 * u - c1) - qg_u);
+            gamma[ij] = g_off_f * qg_u / m[j];
+            let p4 = g - 6.0 * x + 4.0;
+            let p3 = a3 * u * (x - 2.0) - p4;
             a += n[j] * q * p3;
             let b = q * t * p4;
-            // Written for every j (no branch in the loop); the diagonal is overwritten below,
-            // where b_ii joins a_i (ω_ii = a_i + n_i b_ii).
+            // Written for every j (no branch in the loop): on the diagonal it is the n_i b_ii part
+            // of ω_ii = a_i + n_i b_ii (w_off_f = w_diag_f n_i), to which the a_i part is added below.
             omega[ij] = w_off_f * b / t_i[j];
-            if i == j {
-                b_ii = b;
-            }
         }
         let ii = i * s + i;
-        a += n[i] * b_ii;
         gamma[ii] += g_diag_f * g_diag;
-        omega[ii] = (w_diag_f * a - zeta0 * drive) / t_i[i];
-        rhs[i] = h * n[i] * t_i[i] * t_i[i] / m[i] * inv_t;
+        omega[ii] += (w_diag_f * a - zeta0 * drive) / t_i[i];
+        rhs[i] = -drive * n[i] * inv_t;
     }
 }
 
@@ -609,15 +724,21 @@ fn transfer_coefficients(
     let (eps, tt, w, chi) = (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s]);
     let (mu, alpha, sigma, sigma_d) = (&p.mu[..s * s], &p.alpha[..s * s], &p.sigma[..s * s], &p.sigma_d[..s * s]);
     let (tx, ty, ct, dc) = (&mut tx[..s * s], &mut ty[..s * s], &mut ct[..s * s], &mut dc[..s * s]);
+    // The per-row factors below as n_i (or n_i s_i, n_i T_i) times constants of the state.
+    let (c_x4, c_x2) = (0.5 * c.b4, C_Q * k2_per_n / 8.0);
+    let (c_y4, c_y2) = (0.25 * c.b4 * (d + 2.0), k2_per_n * (d + 2.0) / 8.0);
+    let c_density = -c.b3 / d * g * inv_t2 / 8.0;
     for i in 0..s {
-        let y_scale = (d + 2.0) * t_i[i] / m[i];
         // x_ij = (Π_ij/m_j)(2k⁽⁴⁾ + c_q μ_ji k⁽²⁾) = p_ij (x4 (1−α_ij)(μ_ij − μ_ji) + x2 μ_ji) with
-        // p_ij = 8Π_ij/m_j = (1+α_ij)σ_ij^dχ_ij μ_ij, and y_ij likewise (k⁽⁴⁾, k⁽²⁾ ∝ n_i).
-        let (x4, x2) = (0.5 * c.b4 * n[i], C_Q * k2_per_n * n[i] / 8.0);
-        let (y4, y2) = (0.25 * c.b4 * n[i] * y_scale, k2_per_n * n[i] * y_scale / 8.0);
+        // p_ij = 8Π_ij/m_j = (1+α_ij)σ_ij^dχ_ij μ_ij, and y_ij likewise (k⁽⁴⁾, k⁽²⁾ ∝ n_i; the
+        // factor (d+2)T_i/m_i of y is (d+2)s_i).
+        let ns = n[i] * s_i[i];
+        let (x4, x2) = (c_x4 * n[i], c_x2 * n[i]);
+        let (y4, y2) = (c_y4 * ns, c_y2 * ns);
         // With −1/T², the factor of both density tables, times m_i: the weight of CP1_ij m_j and
-        // CT_ij/s_j is (Π_ij/m_j)σ_ij (density_f) n_j m_j/μ_ji = (p_ij/μ_ij) σ_ij (density_f m_i/8) n_j.
-        let density_f = -c.b3 / d * n[i] * g * s_i[i] * inv_t2 * m[i] / 8.0;
+        // CT_ij/s_j is (Π_ij/m_j)σ_ij (density_f) n_j m_j/μ_ji = (p_ij/μ_ij) σ_ij (density_f m_i/8) n_j,
+        // with n_i s_i m_i = n_i T_i.
+        let density_f = c_density * n[i] * t_i[i];
         for j in 0..s {
             let ij = i * s + j;
             let (mu_ij, mu_ji, a) = (mu[ij], mu[j * s + i], alpha[ij]);
@@ -632,9 +753,10 @@ fn transfer_coefficients(
             // Density part: CP1_ij m_j and CT_ij/s_j (2μ_ji − 1 = −(μ_ij − μ_ji)).
             let (e, t, w) = (eps[ij], tt[ij], w[ij]);
             let wg = pa * sigma[ij] * density_f * n[j];
-            let (two_mu, em) = (2.0 * mu_ji, -e * (1.0 + t) * dmu);
-            dc[ij] = wg * w * (em + two_mu * (t - 1.0));
-            ct[ij] = wg / (w * m[j]) * (3.0 * em + two_mu * (3.0 * t + 1.0));
+            // 3ε(1+t)(2μ_ji − 1) + 2μ_ji(3t + 1) = 3B + 8μ_ji with B = ε(1+t)(2μ_ji − 1) + 2μ_ji(t − 1).
+            let bracket = -e * (1.0 + t) * dmu + 2.0 * mu_ji * (t - 1.0);
+            dc[ij] = wg * w * bracket;
+            ct[ij] = wg / (w * m[j]) * (3.0 * bracket + 8.0 * mu_ji);
         }
     }
 }
