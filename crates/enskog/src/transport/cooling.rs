@@ -59,7 +59,7 @@ impl ZetaU {
     /// The pair pass of [`system`] for s = S at compile time handed to a caller that runs it inside
     /// its own pass over the same pairs (the shear viscosity's, which shares the loads and the common
     /// factors; see [`crate::transport::momentum::ShearViscosity::update_with_cooling`]): the
-    /// per-pair entries through [`FlatPass::pair`], then [`ZetaU::finish_flat`].
+    /// per-pair entries through [`PairSink`], then [`ZetaU::finish_flat`].
     #[inline(always)]
     pub(crate) fn flat_pass<const S: usize>(&mut self, p: &Pairs) -> FlatPass<'_> {
         let ss = S * S;
@@ -213,7 +213,8 @@ fn system<const S: usize>(
         let mut pass = FlatPass { z1, psi, src, u0, vw, c };
         for k in 0..ss {
             let (cs, csd) = (chi[k] * sigma_dm1[k], chi[k] * sigma_d[k]);
-            pass.pair(k, eps[k], t[k], w[k], alpha[k], cs, csd, n_col[k]);
+            let terms = pass.terms([eps[k], t[k], w[k], alpha[k], cs, csd, n_col[k]]);
+            pass.store(k, [terms]);
         }
         let FlatPass { z1, psi, src, u0, vw, .. } = pass;
         return row_sums::<S>(p, th, zeta0, c, psi, b, v, [z1, src, u0, vw]);
@@ -262,17 +263,49 @@ pub(crate) struct FlatPass<'a> {
     c: &'a Constants,
 }
 
-impl FlatPass<'_> {
-    /// The entries of the pair k = (i, j) from ε_ij, t_ij, w_ij, α_ij, cs = χ_ijσ_ij^(d−1),
-    /// csd = χ_ijσ_ij^d and n_j (see [`system`]; (1−α_ij²)μ_ji = (1−α_ij)ε_ij).
-    #[allow(clippy::too_many_arguments)]
+/// A consumer of the pair inputs of a flat pass over the s² pairs run by another kernel (η's, see
+/// [`crate::transport::momentum::ShearViscosity::update_with_cooling`]): [`PairSink::terms`] of the
+/// pair inputs `[ε, t, w, α, χσ^(d−1), χσ^d, n_j]` (no memory written), then [`PairSink::store`] of
+/// them for the pair k, so that the caller can evaluate the terms of several pairs before it stores
+/// any (independent lanes, which LLVM packs into vector operations).
+pub(crate) trait PairSink {
+    /// The per-pair terms.
+    type Terms: Copy + Default;
+    /// The terms of one pair.
+    fn terms(&self, x: [f64; 7]) -> Self::Terms;
+    /// Writes the terms of the pairs k … k + L − 1.
+    fn store<const L: usize>(&mut self, k: usize, terms: [Self::Terms; L]);
+}
+
+/// No terms (η alone).
+impl PairSink for () {
+    type Terms = ();
     #[inline(always)]
-    pub(crate) fn pair(&mut self, k: usize, e: f64, t: f64, w: f64, alpha: f64, cs: f64, csd: f64, nj: f64) {
+    fn terms(&self, _: [f64; 7]) {}
+    #[inline(always)]
+    fn store<const L: usize>(&mut self, _: usize, _: [(); L]) {}
+}
+
+impl PairSink for FlatPass<'_> {
+    type Terms = [f64; 5];
+
+    /// The entries of a pair from ε_ij, t_ij, w_ij, α_ij, cs = χ_ijσ_ij^(d−1), csd = χ_ijσ_ij^d
+    /// and n_j (see [`system`]; (1−α_ij²)μ_ji = (1−α_ij)ε_ij): Z₁, Ψ, source, ζ_U0 and v_j terms.
+    #[inline(always)]
+    fn terms(&self, [e, t, w, alpha, cs, csd, nj]: [f64; 7]) -> [f64; 5] {
         let [z, ps, sr] = pair_terms(e, t, w, nj * cs, nj * csd, &self.c.k1, &self.c.k0);
-        (self.z1[k], self.psi[k], self.src[k]) = (z, self.c.c_psi3 * ps, sr);
         let inel = (1.0 - alpha) * e;
-        self.u0[k] = nj * inel * csd;
-        self.vw[k] = inel * cs / w;
+        [z, self.c.c_psi3 * ps, sr, nj * inel * csd, inel * cs / w]
+    }
+
+    #[inline(always)]
+    fn store<const L: usize>(&mut self, k: usize, terms: [[f64; 5]; L]) {
+        let tables = [&mut *self.z1, &mut *self.psi, &mut *self.src, &mut *self.u0, &mut *self.vw];
+        for (q, table) in tables.into_iter().enumerate() {
+            for (x, t) in table[k..k + L].iter_mut().zip(&terms) {
+                *x = t[q];
+            }
+        }
     }
 }
 

@@ -5,7 +5,7 @@ use crate::Error;
 use crate::dimension::Angular;
 use crate::linalg::{Lu, Mat, sized};
 use crate::pair::{Pairs, Thermal};
-use crate::transport::cooling::ZetaU;
+use crate::transport::cooling::{PairSink, ZetaU};
 
 /// Hydrostatic pressure, seed Eqs. (f.17)–(f.18), spec §4:
 /// p = nT + 𝓑₂ Σ_ij μ_ji (1+α_ij) σ_ij^d χ_ij n_i n_j T_i.
@@ -139,7 +139,7 @@ impl ShearViscosity {
     ///   = η^k + (2𝓑₂/(d+2)) Σ_j v_j η_j^k + (d/(d+2)) κ,
     /// with the bulk viscosity κ of [`bulk_viscosity`] taken in the same pass over the pairs.
     pub fn update(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
-        crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0, |_, _| {}))
+        crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0, &mut ()))
     }
 
     /// [`ShearViscosity::update`] and then [`ZetaU::update`]; for s = 2, 3 in one flat pass over the
@@ -156,26 +156,24 @@ impl ShearViscosity {
     ) -> Result<(), Error> {
         crate::with_size!(p.s, S => {
             if !fused_with_cooling::<S>() {
-                self.update_sized::<S>(p, th, zeta0, |_, _| {})?;
+                self.update_sized::<S>(p, th, zeta0, &mut ())?;
                 zeta_u.update(p, th, zeta0)
             } else {
                 let mut pass = zeta_u.flat_pass::<S>(p);
-                self.update_sized::<S>(p, th, zeta0, |k, [e, t, w, alpha, cs, csd, nj]| {
-                    pass.pair(k, e, t, w, alpha, cs, csd, nj)
-                })?;
+                self.update_sized::<S>(p, th, zeta0, &mut pass)?;
                 zeta_u.finish_flat::<S>(p, th, zeta0)
             }
         })
     }
 
-    /// [`ShearViscosity::update`] for s = S known at compile time (S = 0: any s); `with_pair` as in
+    /// [`ShearViscosity::update`] for s = S known at compile time (S = 0: any s); `sink` as in
     /// [`shear_system`].
     fn update_sized<const S: usize>(
         &mut self,
         p: &Pairs,
         th: &Thermal,
         zeta0: f64,
-        with_pair: impl FnMut(usize, [f64; 7]),
+        sink: &mut impl PairSink,
     ) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         if self.constants.d != p.c.d {
@@ -184,7 +182,7 @@ impl ShearViscosity {
         let c = &self.constants;
         let (v, rows) = self.weights[..s + 6 * s * s].split_at_mut(s);
         let (lu, r) = (self.lu.matrix(), &mut self.kinetic_partial);
-        let kappa_sum = shear_system::<S>(p, th, zeta0, c, lu, r, v, rows, with_pair);
+        let kappa_sum = shear_system::<S>(p, th, zeta0, c, lu, r, v, rows, sink);
         let kappa = c.c_kappa * kappa_sum;
         self.bulk = kappa;
         self.lu.factor::<S>("shear viscosity (η_i^k)")?;
@@ -212,9 +210,10 @@ impl ShearViscosity {
 /// The pair terms (see [`shear_terms`]) go elementwise into τ and working tables and the row sums
 /// are taken afterwards: for s = 2 … 5 at compile time in one flat pass over the s² pairs (n_j,
 /// m_j from per-pair copies), which LLVM vectorises across rows, then the row factors of τ;
-/// otherwise one row i at a time (see [`flat_pass`]). In the flat pass, `with_pair(k, [ε, t, w, α,
-/// χσ^(d−1), χσ^d, n_j])` is called for every pair k = i s + j (the ζ_U terms of
-/// [`ShearViscosity::update_with_cooling`]; a no-op otherwise).
+/// otherwise one row i at a time (see [`flat_pass`]). In the flat pass, `sink` receives the inputs
+/// `[ε, t, w, α, χσ^(d−1), χσ^d, n_j]` of every pair k = i s + j (the ζ_U terms of
+/// [`ShearViscosity::update_with_cooling`]; `()` otherwise); the pairs go two at a time through
+/// [`flat_pairs`] (the last alone for odd s²).
 #[allow(clippy::too_many_arguments)]
 fn shear_system<const S: usize>(
     p: &Pairs,
@@ -225,7 +224,7 @@ fn shear_system<const S: usize>(
     r: &mut Mat,
     weights: &mut [f64],
     rows: &mut [f64],
-    mut with_pair: impl FnMut(usize, [f64; 7]),
+    sink: &mut impl PairSink,
 ) -> f64 {
     let s = sized::<S>(p.s);
     let ss = s * s;
@@ -250,13 +249,19 @@ fn shear_system<const S: usize>(
             m_row.copy_from_slice(m);
         }
         // τ_ij/(−c s_i n_i m_i), then the row factors.
-        for k in 0..ss {
-            let cs = chi[k] * sigma_d[k];
-            let [dg, tu, cl, kb] = shear_terms(eps[k], t[k], w[k], chi[k] * sigma_dm1[k], cs, sigma[k], k_t, k_diag);
-            (diag[k], tau[k], coll[k], kp[k]) = (n_col[k] * dg, tu / m_col[k], n_col[k] * cl, n_col[k] * kb);
-            wt[k] = mu[k] * (1.0 + alpha[k]) * cs;
-            with_pair(k, [eps[k], t[k], w[k], alpha[k], chi[k] * sigma_dm1[k], cs, n_col[k]]);
+        let mut tables = FlatTables {
+            inputs: [eps, t, w, chi, sigma_dm1, sigma_d, sigma, mu, alpha, n_col, m_col],
+            outputs: [diag, tau, coll, kp, wt],
+        };
+        let mut k = 0;
+        while k + 2 <= ss {
+            flat_pairs::<2>(&mut tables, k, k_t, k_diag, sink);
+            k += 2;
         }
+        if k < ss {
+            flat_pairs::<1>(&mut tables, k, k_t, k_diag, sink);
+        }
+        let [diag, tau, coll, kp, wt] = tables.outputs;
         for i in 0..s {
             let r = i * s..(i + 1) * s;
             let (ni, ci) = (n[i], c * s_i[i]);
@@ -304,6 +309,40 @@ fn shear_system<const S: usize>(
         }
     }
     kappa
+}
+
+/// The tables of the flat pass of [`shear_system`] (flat index k = i s + j): the pair inputs
+/// [ε, t, w, χ, σ^(d−1), σ^d, σ, μ, α, n_j, m_j] and the outputs [diagonal terms, τ_ij, source
+/// terms, κ terms, v_j terms].
+struct FlatTables<'a> {
+    inputs: [&'a [f64]; 11],
+    outputs: [&'a mut [f64]; 5],
+}
+
+/// The pairs k … k + L − 1 of the flat pass of [`shear_system`] (and of `sink`): every input of the L
+/// pairs loaded, the terms of every pair evaluated ([`shear_terms`], `sink.terms`), then stored, so
+/// that the L pairs are independent lanes of the same operations (LLVM packs L = 2 into vector
+/// operations; stores between the lanes' loads would keep it from that).
+#[inline(always)]
+fn flat_pairs<const L: usize>(tables: &mut FlatTables<'_>, k: usize, k_t: f64, k_diag: f64, sink: &mut impl PairSink) {
+    let lanes = |x: &[f64]| -> [f64; L] { x[k..k + L].try_into().expect("L pairs") };
+    let [eps, t, w, chi, sdm1, sd, sigma, mu, alpha, n_j, m_j] = tables.inputs;
+    let (eps, t, w, chi, sdm1, sd) = (lanes(eps), lanes(t), lanes(w), lanes(chi), lanes(sdm1), lanes(sd));
+    let (sigma, mu, alpha, n_j, m_j) = (lanes(sigma), lanes(mu), lanes(alpha), lanes(n_j), lanes(m_j));
+    let mut out = [[0.0; L]; 5];
+    let mut terms = [Default::default(); L];
+    for l in 0..L {
+        let (cs1, cs) = (chi[l] * sdm1[l], chi[l] * sd[l]);
+        let [dg, tu, cl, kb] = shear_terms(eps[l], t[l], w[l], cs1, cs, sigma[l], k_t, k_diag);
+        let wt = mu[l] * (1.0 + alpha[l]) * cs;
+        [out[0][l], out[1][l], out[2][l], out[3][l], out[4][l]] =
+            [n_j[l] * dg, tu / m_j[l], n_j[l] * cl, n_j[l] * kb, wt];
+        terms[l] = sink.terms([eps[l], t[l], w[l], alpha[l], cs1, cs, n_j[l]]);
+    }
+    for (table, values) in tables.outputs.iter_mut().zip(&out) {
+        table[k..k + L].copy_from_slice(values);
+    }
+    sink.store(k, terms);
 }
 
 /// The pair terms of [`shear_system`] (spec §6.1, §5) for the pair (i, j), without the factors n_j
