@@ -254,7 +254,11 @@ fn shear_system<const S: usize>(
             outputs: [diag, tau, coll, kp, wt],
         };
         let mut k = 0;
-        while k + 2 <= ss {
+        while k + 4 <= ss {
+            flat_pairs::<4>(&mut tables, k, k_t, k_diag, sink);
+            k += 4;
+        }
+        if k + 2 <= ss {
             flat_pairs::<2>(&mut tables, k, k_t, k_diag, sink);
             k += 2;
         }
