@@ -175,7 +175,7 @@ fn pair_terms(e: f64, tij: f64, wij: f64, cs: f64, csd: f64, k1: &[f64; 3], k0: 
 ///
 /// The pair terms (see [`pair_terms`]) go elementwise into working tables and the sums are taken
 /// afterwards: for s = 2, 4, 5 at compile time in one flat pass over the s² pairs (n_j from a per-pair
-/// copy; [`FlatPass`], then [`row_sums`]), which LLVM vectorises across rows (for s = 2, 3 the batch
+/// copy; [`FlatPass`] two pairs at a time, then [`row_sums`]), which LLVM vectorises across rows (for s = 2, 3 the batch
 /// closure runs the same flat pass inside that of η, see [`ZetaU::flat_pass`]); otherwise one row i at
 /// a time (see [`flat_pass`]),
 /// with the species sums of ζ_U0 and of v_j accumulated per column j and weighted by n_j at the
@@ -211,10 +211,14 @@ fn system<const S: usize>(
             n_row.copy_from_slice(n);
         }
         let mut pass = FlatPass { z1, psi, src, u0, vw, c };
-        for k in 0..ss {
-            let (cs, csd) = (chi[k] * sigma_dm1[k], chi[k] * sigma_d[k]);
-            let terms = pass.terms([eps[k], t[k], w[k], alpha[k], cs, csd, n_col[k]]);
-            pass.store(k, [terms]);
+        let inputs = [eps, t, w, alpha, chi, sigma_dm1, sigma_d, &*n_col];
+        let mut k = 0;
+        while k + 2 <= ss {
+            pass.pairs::<2>(k, inputs);
+            k += 2;
+        }
+        if k < ss {
+            pass.pairs::<1>(k, inputs);
         }
         let FlatPass { z1, psi, src, u0, vw, .. } = pass;
         return row_sums::<S>(p, th, zeta0, c, psi, b, v, [z1, src, u0, vw]);
@@ -284,6 +288,24 @@ impl PairSink for () {
     fn terms(&self, _: [f64; 7]) {}
     #[inline(always)]
     fn store<const L: usize>(&mut self, _: usize, _: [(); L]) {}
+}
+
+impl FlatPass<'_> {
+    /// The pairs k … k + L − 1 from the tables [ε, t, w, α, χ, σ^(d−1), σ^d, n_j]: every input of
+    /// the L pairs loaded, their terms evaluated, then stored (independent lanes, as in the flat
+    /// pass of η).
+    #[inline(always)]
+    fn pairs<const L: usize>(&mut self, k: usize, inputs: [&[f64]; 8]) {
+        let lanes = |x: &[f64]| -> [f64; L] { x[k..k + L].try_into().expect("L pairs") };
+        let [eps, t, w, alpha, chi, sdm1, sd, n_j] = inputs;
+        let (eps, t, w, alpha) = (lanes(eps), lanes(t), lanes(w), lanes(alpha));
+        let (chi, sdm1, sd, n_j) = (lanes(chi), lanes(sdm1), lanes(sd), lanes(n_j));
+        let mut terms = [[0.0; 5]; L];
+        for (l, x) in terms.iter_mut().enumerate() {
+            *x = self.terms([eps[l], t[l], w[l], alpha[l], chi[l] * sdm1[l], chi[l] * sd[l], n_j[l]]);
+        }
+        self.store(k, terms);
+    }
 }
 
 impl PairSink for FlatPass<'_> {

@@ -212,8 +212,8 @@ impl ShearViscosity {
 /// m_j from per-pair copies), which LLVM vectorises across rows, then the row factors of τ;
 /// otherwise one row i at a time (see [`flat_pass`]). In the flat pass, `sink` receives the inputs
 /// `[ε, t, w, α, χσ^(d−1), χσ^d, n_j]` of every pair k = i s + j (the ζ_U terms of
-/// [`ShearViscosity::update_with_cooling`]; `()` otherwise); the pairs go two at a time through
-/// [`flat_pairs`] (the last alone for odd s²).
+/// [`ShearViscosity::update_with_cooling`]; `()` otherwise); the pairs go four at a time through
+/// [`flat_pairs`] (then two, then one for the rest of s²).
 #[allow(clippy::too_many_arguments)]
 fn shear_system<const S: usize>(
     p: &Pairs,
