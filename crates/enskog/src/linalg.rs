@@ -373,12 +373,14 @@ impl Lu {
     /// Factorises the matrix held; a zero or non-finite pivot, or one whose reciprocal overflows
     /// (|u| < 2⁻¹⁰²⁴, which would make every substitution non-finite), is `Error::Singular`. `N` is the size
     /// when the caller knows it at compile time (0: any), as in [`Lu::load_shifted`]: the kernel is
-    /// then called directly (for n = 2 inlined), without the dispatch on the run-time size.
+    /// then called directly (for n ≤ 5 inlined into the caller: no call, no
+    /// result through memory), without the dispatch on the run-time size.
     #[inline(always)]
     pub fn factor<const N: usize>(&mut self, system: &'static str) -> Result<(), Error> {
         debug_assert!(N == 0 || N == self.a.rows);
         match N {
             2 => self.factor_2x2(system),
+            3..=5 => self.factor_inline::<N>(system),
             1..=12 => self.factor_sized::<N>(system),
             _ => with_lu_size!(self.a.rows, K => self.factor_sized::<K>(system)),
         }
@@ -388,6 +390,12 @@ impl Lu {
     /// run fully unrolled.
     #[inline(never)] // one small frame per size instead of one large frame for all
     fn factor_sized<const N: usize>(&mut self, system: &'static str) -> Result<(), Error> {
+        self.factor_inline::<N>(system)
+    }
+
+    /// The body of [`Lu::factor_sized`], inlined into the callers of [`Lu::factor`] for n = 3, 4, 5.
+    #[inline(always)]
+    fn factor_inline<const N: usize>(&mut self, system: &'static str) -> Result<(), Error> {
         if N == 2 {
             return self.factor_2x2(system);
         }
