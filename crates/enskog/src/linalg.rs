@@ -503,9 +503,22 @@ impl Lu {
         }
     }
 
-    /// [`Lu::substitute`] for n = N and m = M right-hand sides known at compile time (0: any).
-    #[inline(never)]
+    /// [`Lu::substitute`] for n = N and m = M right-hand sides known at compile time (0: any),
+    /// inlined into the caller for n = 3, 4, 5.
+    #[inline(always)]
     fn solve_sized<const N: usize, const M: usize>(&self, b: &mut Mat) {
+        if (3..=5).contains(&N) { self.solve_inline::<N, M>(b) } else { self.solve_outlined::<N, M>(b) }
+    }
+
+    /// [`Lu::solve_inline`] as a call (one frame per size), for n ∉ 3..=5.
+    #[inline(never)]
+    fn solve_outlined<const N: usize, const M: usize>(&self, b: &mut Mat) {
+        self.solve_inline::<N, M>(b)
+    }
+
+    /// The body of [`Lu::solve_sized`].
+    #[inline(always)]
+    fn solve_inline<const N: usize, const M: usize>(&self, b: &mut Mat) {
         if N == 2 {
             return self.solve_2x2::<M>(b);
         }
