@@ -262,9 +262,10 @@ macro_rules! unrolled {
 /// check of the diagonal of the finished factors ([`factors_regular`]) gives the verdict a check at
 /// every step would. A non-finite entry off the pivots reaches a later pivot (through the
 /// multipliers, the trailing updates and 0·∞ = NaN), and the solve checks its result as well.
-/// The reciprocal 1/u_kk goes to `inv_u[k]`, for the check and for the back substitutions.
+/// The pivot row and the reciprocal 1/u_kk go to `piv[k]`, the latter for the check and for the
+/// back substitutions.
 #[inline(always)]
-fn eliminate(a: &mut [f64], piv: &mut [usize], inv_u: &mut [f64], n: usize, k: usize) {
+fn eliminate(a: &mut [f64], piv: &mut [Pivot], n: usize, k: usize) {
     let mut p = k;
     let mut best = a[k * n + k].abs();
     for i in k + 1..n {
@@ -274,7 +275,6 @@ fn eliminate(a: &mut [f64], piv: &mut [usize], inv_u: &mut [f64], n: usize, k: u
             p = i;
         }
     }
-    piv[k] = p;
     if p != k {
         let (upper, lower) = a.split_at_mut(p * n);
         upper[k * n..(k + 1) * n].swap_with_slice(&mut lower[..n]);
@@ -282,7 +282,7 @@ fn eliminate(a: &mut [f64], piv: &mut [usize], inv_u: &mut [f64], n: usize, k: u
     let (top, bottom) = a.split_at_mut((k + 1) * n);
     let row_k = &top[k * n..(k + 1) * n];
     let inv = 1.0 / row_k[k];
-    inv_u[k] = inv;
+    piv[k] = Pivot { row: p, inv };
     for row_i in bottom.chunks_exact_mut(n) {
         let l = row_i[k] * inv;
         row_i[k] = l;
@@ -299,10 +299,10 @@ fn eliminate(a: &mut [f64], piv: &mut [usize], inv_u: &mut [f64], n: usize, k: u
 /// when every q_k is (one product and one sum per pivot, one branch for all of them).
 #[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
 #[inline(always)]
-fn factors_regular(a: &[f64], inv_u: &[f64], n: usize) -> bool {
+fn factors_regular(a: &[f64], piv: &[Pivot], n: usize) -> bool {
     let mut q = 0.0;
     for k in 0..n {
-        q += a[k * (n + 1)] * inv_u[k];
+        q += a[k * (n + 1)] * piv[k].inv;
     }
     q - q == 0.0
 }
@@ -321,9 +321,9 @@ fn forward_row(lu: &[f64], b: &mut [f64], n: usize, m: usize, i: usize) {
 }
 
 /// Back substitution, row i of the m-column B: B_i = (B_i − Σ_{k>i} u_ik B_k)·(1/u_ii), with the
-/// reciprocal 1/u_ii of the factorisation (`inv_u`).
+/// reciprocal 1/u_ii of the factorisation (`piv`).
 #[inline(always)]
-fn backward_row(lu: &[f64], inv_u: &[f64], b: &mut [f64], n: usize, m: usize, i: usize) {
+fn backward_row(lu: &[f64], piv: &[Pivot], b: &mut [f64], n: usize, m: usize, i: usize) {
     let (head, tail) = b.split_at_mut((i + 1) * m);
     let row_i = &mut head[i * m..];
     for k in i + 1..n {
@@ -332,25 +332,31 @@ fn backward_row(lu: &[f64], inv_u: &[f64], b: &mut [f64], n: usize, m: usize, i:
             *x -= u * y;
         }
     }
-    let inv = inv_u[i];
+    let inv = piv[i].inv;
     for x in row_i.iter_mut() {
         *x *= inv;
     }
+}
+
+/// Step k of a factorisation: the row swapped with row k, and 1/u_kk, the reciprocal pivot
+/// (computed once by the factorisation, read by every solve); one buffer for both, one length check.
+#[derive(Debug, Clone, Copy, Default)]
+struct Pivot {
+    row: usize,
+    inv: f64,
 }
 
 /// LU factorisation with partial pivoting, P A = L U, in place.
 #[derive(Debug, Clone)]
 pub struct Lu {
     a: Mat,
-    piv: Vec<usize>,
-    /// 1/u_kk, the reciprocal pivots (computed once by the factorisation, read by every solve).
-    inv_u: Vec<f64>,
+    piv: Vec<Pivot>,
 }
 
 impl Lu {
     /// Buffers for n × n systems.
     pub fn new(n: usize) -> Self {
-        Self { a: Mat::zeros(n, n), piv: vec![0; n], inv_u: vec![0.0; n] }
+        Self { a: Mat::zeros(n, n), piv: vec![Pivot::default(); n] }
     }
 
     /// Loads m + shift·I into the factorisation buffer (the Sonine operators ν ± cζ⁽⁰⁾, γ − cζ⁽⁰⁾);
@@ -404,19 +410,18 @@ impl Lu {
             return Ok(());
         }
         let a = &mut self.a.data[..n * n];
-        let (piv, inv_u) = (&mut self.piv[..n], &mut self.inv_u[..n]);
+        let piv = &mut self.piv[..n];
         if N == 0 {
             for k in 0..n - 1 {
-                eliminate(a, piv, inv_u, n, k);
+                eliminate(a, piv, n, k);
             }
         } else {
             // Compile-time n: every step k is a literal, so every inner trip count is a constant.
-            unrolled!(N.saturating_sub(1); k => eliminate(a, piv, inv_u, N, k));
+            unrolled!(N.saturating_sub(1); k => eliminate(a, piv, N, k));
         }
         // The last step has no pivot choice and no rows below: u_nn as it stands, and its reciprocal.
-        piv[n - 1] = n - 1;
-        inv_u[n - 1] = 1.0 / a[n * n - 1];
-        if factors_regular(a, inv_u, n) { Ok(()) } else { Err(Error::Singular { system }) }
+        piv[n - 1] = Pivot { row: n - 1, inv: 1.0 / a[n * n - 1] };
+        if factors_regular(a, piv, n) { Ok(()) } else { Err(Error::Singular { system }) }
     }
 
     /// Solves A X = B in place for every column of `b` (after [`Lu::factor`]), by row operations on
@@ -525,9 +530,9 @@ impl Lu {
         let n = sized::<N>(self.a.rows);
         let m = sized::<M>(b.cols);
         let lu = &self.a.data[..n * n];
-        let (piv, inv_u) = (&self.piv[..n], &self.inv_u[..n]);
+        let piv = &self.piv[..n];
         let bd = &mut b.data[..n * m];
-        for (k, &p) in piv.iter().enumerate() {
+        for (k, &Pivot { row: p, .. }) in piv.iter().enumerate() {
             if p != k {
                 for j in 0..m {
                     bd.swap(k * m + j, p * m + j);
@@ -536,10 +541,10 @@ impl Lu {
         }
         if N == 0 {
             (1..n).for_each(|i| forward_row(lu, bd, n, m, i));
-            (0..n).rev().for_each(|i| backward_row(lu, inv_u, bd, n, m, i));
+            (0..n).rev().for_each(|i| backward_row(lu, piv, bd, n, m, i));
         } else {
             unrolled!(N; i => forward_row(lu, bd, N, m, i));
-            unrolled!(N; i => backward_row(lu, inv_u, bd, N, m, N - 1 - i));
+            unrolled!(N; i => backward_row(lu, piv, bd, N, m, N - 1 - i));
         }
     }
 
@@ -553,7 +558,7 @@ impl Lu {
             a.swap(0, 2);
             a.swap(1, 3);
         }
-        self.piv[..2].copy_from_slice(&[usize::from(swap), 1]);
+        self.piv[0].row = usize::from(swap);
         let l = a[2] / a[0];
         a[2] = l;
         a[3] -= l * a[1];
@@ -567,7 +572,7 @@ impl Lu {
         let m = sized::<M>(b.cols);
         let [u00, u01, l, u11] = [self.a.data[0], self.a.data[1], self.a.data[2], self.a.data[3]];
         let (b0, b1) = b.data[..2 * m].split_at_mut(m);
-        if self.piv[0] == 1 {
+        if self.piv[0].row == 1 {
             b0.swap_with_slice(b1);
         }
         let (inv00, inv11) = (1.0 / u00, 1.0 / u11);
