@@ -549,7 +549,9 @@ impl Lu {
     }
 
     /// [`Lu::factor`] for n = 2 (the binary mixtures' systems), the same elimination written out:
-    /// pivot on the larger |a_00|, |a_10|, then l = a_10/a_00, u_11 = a_11 − l a_01.
+    /// pivot on the larger |a_00|, |a_10|, then l = a_10/a_00, u_11 = a_11 − l a_01, the reciprocals
+    /// 1/u_00, 1/u_11 kept for the solves and the verdict of [`factors_regular`] (as for n ≥ 3: a
+    /// non-finite l or u_01 makes u_11 non-finite, through l u_01 or 0·∞).
     #[inline(always)]
     fn factor_2x2(&mut self, system: &'static str) -> Result<(), Error> {
         let a: &mut [f64; 4] = (&mut self.a.data[..4]).try_into().expect("2 × 2");
@@ -558,24 +560,27 @@ impl Lu {
             a.swap(0, 2);
             a.swap(1, 3);
         }
-        self.piv[0].row = usize::from(swap);
         let l = a[2] / a[0];
         a[2] = l;
         a[3] -= l * a[1];
-        if a[0] != 0.0 && a[3] != 0.0 && all_finite(&a[..]) { Ok(()) } else { Err(Error::Singular { system }) }
+        let piv: &mut [Pivot; 2] = (&mut self.piv[..2]).try_into().expect("2 pivots");
+        *piv = [Pivot { row: usize::from(swap), inv: 1.0 / a[0] }, Pivot { row: 1, inv: 1.0 / a[3] }];
+        if factors_regular(&a[..], &piv[..], 2) { Ok(()) } else { Err(Error::Singular { system }) }
     }
 
     /// [`Lu::substitute`] for n = 2 and M right-hand sides (0: any): swap, y_1 = b_1 − l b_0,
-    /// x_1 = y_1/u_11, x_0 = (b_0 − u_01 x_1)/u_00.
+    /// x_1 = y_1·(1/u_11), x_0 = (b_0 − u_01 x_1)·(1/u_00), with the reciprocals of [`Lu::factor_2x2`].
     #[inline(always)]
     fn solve_2x2<const M: usize>(&self, b: &mut Mat) {
         let m = sized::<M>(b.cols);
-        let [u00, u01, l, u11] = [self.a.data[0], self.a.data[1], self.a.data[2], self.a.data[3]];
+        let lu: &[f64; 4] = self.a.data[..4].try_into().expect("2 × 2");
+        let (u01, l) = (lu[1], lu[2]);
+        let [p0, p1]: [Pivot; 2] = self.piv[..2].try_into().expect("2 pivots");
         let (b0, b1) = b.data[..2 * m].split_at_mut(m);
-        if self.piv[0].row == 1 {
+        if p0.row == 1 {
             b0.swap_with_slice(b1);
         }
-        let (inv00, inv11) = (1.0 / u00, 1.0 / u11);
+        let (inv00, inv11) = (p0.inv, p1.inv);
         for (x0, x1) in b0.iter_mut().zip(b1.iter_mut()) {
             *x1 = (*x1 - l * *x0) * inv11;
             *x0 = (*x0 - u01 * *x1) * inv00;
