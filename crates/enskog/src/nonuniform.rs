@@ -286,8 +286,8 @@ impl Nonuniform {
                 [[0.0; 4]; 4]
             }
         };
-        let r = p.most_abundant();
         let (n, sigma_d, chi) = (&p.n[..s], &p.sigma_d[..s * s], &p.chi[..s * s]);
+        let r = first_max(n); // `Pairs::most_abundant` over the s entries
         let lap = &mut self.lu.matrix().as_mut_slice()[..m * m];
         let rhs = &mut self.rhs.as_mut_slice()[..m * s];
         // Equation (and unknown) i ≠ r at reduced index ii, i = species(ii): ii itself, except that
@@ -437,6 +437,20 @@ impl Nonuniform {
             }
         }
     }
+}
+
+/// The index of the first strictly largest of `values` (0 if none is larger than the first): the
+/// rule of `Pairs::most_abundant` and `Pairs::heaviest_component`, over a slice cut to its
+/// compile-time length (so that the loop unrolls).
+#[inline(always)]
+pub(crate) fn first_max(values: &[f64]) -> usize {
+    let mut best = (0, values.first().copied().unwrap_or(0.0));
+    for (i, &v) in values.iter().enumerate().skip(1) {
+        if v > best.1 {
+            best = (i, v);
+        }
+    }
+    best.0
 }
 
 /// Whether C_ab of [`pair_polynomial`] in d dimensions can be non-zero: d ≤ a + b ≤ 2d − 1 and

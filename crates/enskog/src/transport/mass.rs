@@ -6,7 +6,7 @@ use crate::Error;
 use crate::contact::MomentFactors;
 use crate::hcs::HcsDerivatives;
 use crate::linalg::{Lu, Mat, sized};
-use crate::nonuniform::Nonuniform;
+use crate::nonuniform::{Nonuniform, first_max};
 use crate::pair::{Pairs, Thermal};
 
 /// The mass-flux coefficients, the operators they share and the working arrays.
@@ -36,18 +36,21 @@ pub struct MassFlux {
 /// Per-pair factors of one state, filled by [`pair_pass`] and used by [`diffusion_rhs`] (s × s
 /// row-major, pair (i, l) at `i * s + l`): `half_a` = ½A_il/d and `c` = C_il/d + δ_il n_i (A, C of
 /// [`diffusion_rhs`]; the δ_il n_i carries the term n_i ∂T_i/∂n_j of the source into the product
-/// with ∂T/∂n); per species `w` = ρ/m_j and `z` = (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j.
+/// with ∂T/∂n); per species `w` = ρ/m_j, `z` = (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j and the mass fractions
+/// `x` = ρ_j/ρ (written in [`MassFlux::update`]).
 #[derive(Debug, Clone)]
 struct PairTables {
     half_a: Vec<f64>,
     c: Vec<f64>,
     w: Vec<f64>,
     z: Vec<f64>,
+    x: Vec<f64>,
 }
 
 impl PairTables {
     fn new(s: usize) -> Self {
-        Self { half_a: vec![0.0; s * s], c: vec![0.0; s * s], w: vec![0.0; s], z: vec![0.0; s] }
+        let (pair, species) = (vec![0.0; s * s], vec![0.0; s]);
+        Self { half_a: pair.clone(), c: pair, w: species.clone(), z: species.clone(), x: species }
     }
 }
 
@@ -106,8 +109,19 @@ impl MassFlux {
             }
         }
         let (m, n) = (&p.m[..s], &p.n[..s]);
-        // The species of largest ρ_i, whose equation the constraint Σ_i X_i = 0 replaces.
-        let (rho, c) = (p.rho(), Constraint::new::<S>(p.heaviest_component(), s));
+        // ρ = Σ_i ρ_i (as `Pairs::rho`), the mass fractions x_i = ρ_i/ρ (of every right-hand side)
+        // and the species of largest ρ_i (as `Pairs::heaviest_component`), whose equation the
+        // constraint Σ_i X_i = 0 replaces, over the s entries.
+        let x = &mut self.tables.x[..s];
+        for ((x, &mi), &ni) in x.iter_mut().zip(m).zip(n) {
+            *x = mi * ni;
+        }
+        let rho: f64 = x.iter().sum();
+        let c = Constraint::new::<S>(first_max(x), s);
+        for x in x.iter_mut() {
+            *x /= rho;
+        }
+        let x = &self.tables.x[..s];
         let p_i = &self.partial_pressure[..s];
         let pressure: f64 = p_i.iter().sum();
         if c.reduced {
@@ -117,8 +131,8 @@ impl MassFlux {
 
         // Thermal diffusion, spec §8.2: Σ_j (ν_ij − ζ⁽⁰⁾δ_ij) D_j^T = b_i^T, b_i^T = (p_i − (ρ_i/ρ)p)/ρ.
         let b_t = &mut self.thermal_diffusion.as_mut_slice()[..s];
-        for (((b, &pi), &mi), &ni) in b_t.iter_mut().zip(p_i).zip(m).zip(n) {
-            *b = (pi - mi * ni / rho * pressure) / rho;
+        for ((b, &pi), &x_i) in b_t.iter_mut().zip(p_i).zip(x) {
+            *b = (pi - x_i * pressure) / rho;
         }
         c.compact_rows::<1>(b_t);
         let system = "thermal diffusion (D_i^T)";
@@ -128,9 +142,8 @@ impl MassFlux {
         // = (ρ_i/ρ) n_j − δ_ij n_i.
         let df = &mut self.force_mobility.as_mut_slice()[..s * s];
         for (i, df_i) in df.chunks_exact_mut(s).enumerate() {
-            let x_i = m[i] * n[i] / rho;
-            for (x, &nj) in df_i.iter_mut().zip(n) {
-                *x = x_i * nj;
+            for (v, &nj) in df_i.iter_mut().zip(n) {
+                *v = x[i] * nj;
             }
             df_i[i] -= n[i];
         }
@@ -484,10 +497,10 @@ fn diffusion_rhs<const S: usize>(
 ) {
     let s = sized::<S>(p.s);
     let ss = s * s;
-    let (m, n) = (&p.m[..s], &p.n[..s]);
+    let m = &p.m[..s];
     let (dp, dzeta0, d_t) = (&dp[..s], &der.dzeta0[..s], &thermal_diffusion[..s]);
     let dt = &der.dt.as_slice()[..ss];
-    let (half_a, c_il) = (&tab.half_a[..ss], &tab.c[..ss]);
+    let (half_a, c_il, x) = (&tab.half_a[..ss], &tab.c[..ss], &tab.x[..s]);
     let (w, z) = (&mut tab.w[..s], &mut tab.z[..s]);
     let out = &mut out.as_mut_slice()[..ss];
     // ρ/m_j and (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j.
@@ -502,7 +515,7 @@ fn diffusion_rhs<const S: usize>(
         // + Σ_l ½A_il G_ilj/d (O(s²) per row for the built-in contact models, see [`Nonuniform`]).
         nonuniform.add_gradient_sums::<S>(i, row(half_a, i, s), out_i);
         // B_ij from −M̃_ij/d.
-        let (x_i, d_ti) = (m[i] * n[i] / rho, d_t[i]);
+        let (x_i, d_ti) = (x[i], d_t[i]);
         for j in 0..s {
             out_i[j] = z[j] * d_ti + w[j] * (out_i[j] - x_i * dp[j]);
         }
