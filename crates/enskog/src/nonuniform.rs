@@ -286,35 +286,19 @@ impl Nonuniform {
                 [[0.0; 4]; 4]
             }
         };
-        let (n, sigma_d, chi) = (&p.n[..s], &p.sigma_d[..s * s], &p.chi[..s * s]);
-        let r = first_max(n); // `Pairs::most_abundant` over the s entries
+        let r = first_max(&p.n[..s]); // `Pairs::most_abundant` over the s entries
         let lap = &mut self.lu.matrix().as_mut_slice()[..m * m];
         let rhs = &mut self.rhs.as_mut_slice()[..m * s];
-        // Equation (and unknown) i ≠ r at reduced index ii, i = species(ii): ii itself, except that
-        // the last species s − 1 takes the index of r (loops over ii then have compile-time bounds).
-        let species = |ii: usize| if ii == r { s - 1 } else { ii };
-        for (ii, row) in lap.chunks_exact_mut(m).enumerate() {
-            let i = species(ii);
-            let rhs_i = &mut rhs[ii * s..(ii + 1) * s];
-            match factors {
-                // d and the exponents k_a of the monomial weights of each model (see
-                // `ContactModel::polynomials`).
-                Some(f) if p.model == ContactModel::Bmcsl => moment_source_row::<S, 3, 3, 2>(p, &hessian, f, i, rhs_i),
-                Some(f) => moment_source_row::<S, 2, 1, 2>(p, &hessian, f, i, rhs_i),
-                None => reduced_source_row::<S>(p, &self.dmu, i, rhs_i),
-            }
-            let (sd_i, chi_i) = (&sigma_d[i * s..(i + 1) * s], &chi[i * s..(i + 1) * s]);
-            let w = |l: usize| n[l] * sd_i[l] * chi_i[l];
-            for (ll, x) in row.iter_mut().enumerate() {
-                *x = -w(species(ll));
-            }
-            let mut diagonal = 0.0;
-            for l in 0..s {
-                if l != i {
-                    diagonal += w(l);
-                }
-            }
-            row[ii] = diagonal;
+        // d and the exponents k_a of the monomial weights of each model (see
+        // `ContactModel::polynomials`); the model resolved outside the row loop.
+        match factors {
+            Some(f) if p.model == ContactModel::Bmcsl => load_laplacian_rows::<S>(p, r, lap, rhs, |i, row| {
+                moment_source_row::<S, 3, 3, 2>(p, &hessian, f, i, row)
+            }),
+            Some(f) => load_laplacian_rows::<S>(p, r, lap, rhs, |i, row| {
+                moment_source_row::<S, 2, 1, 2>(p, &hessian, f, i, row)
+            }),
+            None => load_laplacian_rows::<S>(p, r, lap, rhs, |i, row| reduced_source_row::<S>(p, &self.dmu, i, row)),
         }
         if m == 1 {
             // s = 2: the 1 × 1 system by one division (routing it through `Lu` costs ≈ 110
@@ -336,7 +320,7 @@ impl Nonuniform {
         let a = &mut self.a[..s * s];
         a[r * s..(r + 1) * s].fill(0.0);
         for (ii, row) in rhs.chunks_exact(s).enumerate() {
-            let i = species(ii);
+            let i = if ii == r { s - 1 } else { ii };
             a[i * s..(i + 1) * s].copy_from_slice(row);
         }
         Ok(())
@@ -436,6 +420,46 @@ impl Nonuniform {
                 *a = ((u3 * x + u2) * x + u1) * x + u0;
             }
         }
+    }
+}
+
+/// The rows of the reduced Laplacian system of [`Nonuniform::solve_laplacian`]: for each equation
+/// i ≠ r, at the reduced index ii(i) = i except that the last species s − 1 takes the index of r,
+/// the matrix row (diagonal Σ_{l≠i} W_il, off-diagonal −W_il at ii(l) for l ≠ i, r;
+/// W_il = n_l σ_il^d χ_il) and the source row `source(i, ·)` = R̃_ij over j. The loops run over the
+/// species i and l (compile-time bounds and indices when s is; only ii(s − 1) = r is not).
+#[inline(always)]
+fn load_laplacian_rows<const S: usize>(
+    p: &Pairs,
+    r: usize,
+    lap: &mut [f64],
+    rhs: &mut [f64],
+    mut source: impl FnMut(usize, &mut [f64]),
+) {
+    let s = sized::<S>(p.s);
+    let m = s - 1;
+    let (n, sigma_d, chi) = (&p.n[..s], &p.sigma_d[..s * s], &p.chi[..s * s]);
+    let (lap, rhs) = (&mut lap[..m * m], &mut rhs[..m * s]);
+    let reduced = |i: usize| if i == s - 1 { r } else { i };
+    for i in 0..s {
+        if i == r {
+            continue;
+        }
+        let ii = reduced(i);
+        source(i, &mut rhs[ii * s..(ii + 1) * s]);
+        let (sd_i, chi_i, row) =
+            (&sigma_d[i * s..(i + 1) * s], &chi[i * s..(i + 1) * s], &mut lap[ii * m..(ii + 1) * m]);
+        let mut diagonal = 0.0;
+        for l in 0..s {
+            if l != i {
+                let w = n[l] * sd_i[l] * chi_i[l];
+                diagonal += w;
+                if l != r {
+                    row[reduced(l)] = -w;
+                }
+            }
+        }
+        row[ii] = diagonal;
     }
 }
 
