@@ -40,17 +40,26 @@ pub struct MassFlux {
 /// `x` = ρ_j/ρ (written in [`MassFlux::update`]).
 #[derive(Debug, Clone)]
 struct PairTables {
-    half_a: Vec<f64>,
-    c: Vec<f64>,
-    w: Vec<f64>,
-    z: Vec<f64>,
-    x: Vec<f64>,
+    /// `half_a`, `c`, `w`, `z`, `x` one after the other (cut by [`PairTables::split`]).
+    buf: Vec<f64>,
 }
 
 impl PairTables {
     fn new(s: usize) -> Self {
-        let (pair, species) = (vec![0.0; s * s], vec![0.0; s]);
-        Self { half_a: pair.clone(), c: pair, w: species.clone(), z: species.clone(), x: species }
+        Self { buf: vec![0.0; 2 * s * s + 3 * s] }
+    }
+
+    /// The tables [`half_a`, `c`, `w`, `z`, `x`] for s = S known at compile time (S = 0: any s),
+    /// cut from the one buffer (one length check for all five).
+    #[inline(always)]
+    fn split<const S: usize>(&mut self, s: usize) -> [&mut [f64]; 5] {
+        let s = sized::<S>(s);
+        let ss = s * s;
+        let (half_a, rest) = self.buf[..2 * ss + 3 * s].split_at_mut(ss);
+        let (c, rest) = rest.split_at_mut(ss);
+        let (w, rest) = rest.split_at_mut(s);
+        let (z, x) = rest.split_at_mut(s);
+        [half_a, c, w, z, x]
     }
 }
 
@@ -112,7 +121,7 @@ impl MassFlux {
         // ρ = Σ_i ρ_i (as `Pairs::rho`), the mass fractions x_i = ρ_i/ρ (of every right-hand side)
         // and the species of largest ρ_i (as `Pairs::heaviest_component`), whose equation the
         // constraint Σ_i X_i = 0 replaces, over the s entries.
-        let x = &mut self.tables.x[..s];
+        let [.., x] = self.tables.split::<S>(s);
         for ((x, &mi), &ni) in x.iter_mut().zip(m).zip(n) {
             *x = mi * ni;
         }
@@ -121,7 +130,7 @@ impl MassFlux {
         for x in x.iter_mut() {
             *x /= rho;
         }
-        let x = &self.tables.x[..s];
+        let x = &*x;
         let p_i = &self.partial_pressure[..s];
         let pressure: f64 = p_i.iter().sum();
         if c.reduced {
@@ -374,7 +383,7 @@ fn pair_pass<const S: usize>(
     let nu = &mut nu.as_mut_slice()[..ss];
     let source = &mut source.as_mut_slice()[..ss];
     let (pi, dp) = (&mut pi[..s], &mut dp[..s]);
-    let (half_a, c_il) = (&mut tab.half_a[..ss], &mut tab.c[..ss]);
+    let [half_a, c_il, ..] = tab.split::<S>(s);
     let f = factors.map(|f| [&f.dchi_dx[0][..ss], &f.dchi_dx[1][..ss]]);
     let c_nu = 2.0 * p.c.b / p.c.d;
     let b2 = p.c.b2;
@@ -500,8 +509,8 @@ fn diffusion_rhs<const S: usize>(
     let m = &p.m[..s];
     let (dp, dzeta0, d_t) = (&dp[..s], &der.dzeta0[..s], &thermal_diffusion[..s]);
     let dt = &der.dt.as_slice()[..ss];
-    let (half_a, c_il, x) = (&tab.half_a[..ss], &tab.c[..ss], &tab.x[..s]);
-    let (w, z) = (&mut tab.w[..s], &mut tab.z[..s]);
+    let [half_a, c_il, w, z, x] = tab.split::<S>(s);
+    let (half_a, c_il, x) = (&*half_a, &*c_il, &*x);
     let out = &mut out.as_mut_slice()[..ss];
     // ρ/m_j and (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j.
     for j in 0..s {
