@@ -105,8 +105,10 @@ impl MassFlux {
         // The pair pass, with the rank-2 form of ∂χ/∂n folded in when the model has one (two
         // inlined copies, so that the branch is resolved outside the pair loop).
         let factors = p.contact.moment_factors();
-        let (pi, dp, md, tab) =
-            (&mut self.partial_pressure, &mut self.dp, &mut self.mutual_diffusion, &mut self.tables);
+        // The tables cut once for the whole update.
+        let [half_a, c_il, w, z, x] = self.tables.split::<S>(s);
+        let (pi, dp, md) = (&mut self.partial_pressure, &mut self.dp, &mut self.mutual_diffusion);
+        let tab = [&mut *half_a, &mut *c_il];
         match factors {
             Some(f) => {
                 let q = pair_pass::<S>(p, th, der, Some(f), &mut self.nu, pi, dp, tab, md);
@@ -121,7 +123,6 @@ impl MassFlux {
         // ρ = Σ_i ρ_i (as `Pairs::rho`), the mass fractions x_i = ρ_i/ρ (of every right-hand side)
         // and the species of largest ρ_i (as `Pairs::heaviest_component`), whose equation the
         // constraint Σ_i X_i = 0 replaces, over the s entries.
-        let [.., x] = self.tables.split::<S>(s);
         for ((x, &mi), &ni) in x.iter_mut().zip(m).zip(n) {
             *x = mi * ni;
         }
@@ -166,7 +167,8 @@ impl MassFlux {
             der,
             &self.dp,
             nonuniform,
-            &mut self.tables,
+            [half_a, c_il, x],
+            [w, z],
             self.thermal_diffusion.as_slice(),
             rho,
             &mut self.mutual_diffusion,
@@ -371,7 +373,7 @@ fn pair_pass<const S: usize>(
     nu: &mut Mat,
     pi: &mut [f64],
     dp: &mut [f64],
-    tab: &mut PairTables,
+    tab: [&mut [f64]; 2],
     source: &mut Mat,
 ) -> [f64; 2] {
     let s = sized::<S>(p.s);
@@ -383,7 +385,8 @@ fn pair_pass<const S: usize>(
     let nu = &mut nu.as_mut_slice()[..ss];
     let source = &mut source.as_mut_slice()[..ss];
     let (pi, dp) = (&mut pi[..s], &mut dp[..s]);
-    let [half_a, c_il, ..] = tab.split::<S>(s);
+    let [half_a, c_il] = tab;
+    let (half_a, c_il) = (&mut half_a[..ss], &mut c_il[..ss]);
     let f = factors.map(|f| [&f.dchi_dx[0][..ss], &f.dchi_dx[1][..ss]]);
     let c_nu = 2.0 * p.c.b / p.c.d;
     let b2 = p.c.b2;
@@ -499,7 +502,8 @@ fn diffusion_rhs<const S: usize>(
     der: &HcsDerivatives,
     dp: &[f64],
     nonuniform: &Nonuniform,
-    tab: &mut PairTables,
+    tab: [&[f64]; 3],
+    tab_j: [&mut [f64]; 2],
     thermal_diffusion: &[f64],
     rho: f64,
     out: &mut Mat,
@@ -509,8 +513,10 @@ fn diffusion_rhs<const S: usize>(
     let m = &p.m[..s];
     let (dp, dzeta0, d_t) = (&dp[..s], &der.dzeta0[..s], &thermal_diffusion[..s]);
     let dt = &der.dt.as_slice()[..ss];
-    let [half_a, c_il, w, z, x] = tab.split::<S>(s);
-    let (half_a, c_il, x) = (&*half_a, &*c_il, &*x);
+    let [half_a, c_il, x] = tab;
+    let (half_a, c_il, x) = (&half_a[..ss], &c_il[..ss], &x[..s]);
+    let [w, z] = tab_j;
+    let (w, z) = (&mut w[..s], &mut z[..s]);
     let out = &mut out.as_mut_slice()[..ss];
     // ρ/m_j and (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j.
     for j in 0..s {
