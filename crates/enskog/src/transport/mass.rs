@@ -6,7 +6,7 @@ use crate::Error;
 use crate::contact::MomentFactors;
 use crate::hcs::HcsDerivatives;
 use crate::linalg::{Lu, Mat, sized};
-use crate::nonuniform::Nonuniform;
+use crate::nonuniform::{Nonuniform, first_max};
 use crate::pair::{Pairs, Thermal};
 
 /// The mass-flux coefficients, the operators they share and the working arrays.
@@ -36,18 +36,30 @@ pub struct MassFlux {
 /// Per-pair factors of one state, filled by [`pair_pass`] and used by [`diffusion_rhs`] (s × s
 /// row-major, pair (i, l) at `i * s + l`): `half_a` = ½A_il/d and `c` = C_il/d + δ_il n_i (A, C of
 /// [`diffusion_rhs`]; the δ_il n_i carries the term n_i ∂T_i/∂n_j of the source into the product
-/// with ∂T/∂n); per species `w` = ρ/m_j and `z` = (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j.
+/// with ∂T/∂n); per species `w` = ρ/m_j, `z` = (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j and the mass fractions
+/// `x` = ρ_j/ρ (written in [`MassFlux::update`]).
 #[derive(Debug, Clone)]
 struct PairTables {
-    half_a: Vec<f64>,
-    c: Vec<f64>,
-    w: Vec<f64>,
-    z: Vec<f64>,
+    /// `half_a`, `c`, `w`, `z`, `x` one after the other (cut by [`PairTables::split`]).
+    buf: Vec<f64>,
 }
 
 impl PairTables {
     fn new(s: usize) -> Self {
-        Self { half_a: vec![0.0; s * s], c: vec![0.0; s * s], w: vec![0.0; s], z: vec![0.0; s] }
+        Self { buf: vec![0.0; 2 * s * s + 3 * s] }
+    }
+
+    /// The tables [`half_a`, `c`, `w`, `z`, `x`] for s = S known at compile time (S = 0: any s),
+    /// cut from the one buffer (one length check for all five).
+    #[inline(always)]
+    fn split<const S: usize>(&mut self, s: usize) -> [&mut [f64]; 5] {
+        let s = sized::<S>(s);
+        let ss = s * s;
+        let (half_a, rest) = self.buf[..2 * ss + 3 * s].split_at_mut(ss);
+        let (c, rest) = rest.split_at_mut(ss);
+        let (w, rest) = rest.split_at_mut(s);
+        let (z, x) = rest.split_at_mut(s);
+        [half_a, c, w, z, x]
     }
 }
 
@@ -81,6 +93,7 @@ impl MassFlux {
     }
 
     /// [`MassFlux::update`] for s = S known at compile time (S = 0: any s).
+    #[inline(always)]
     fn update_sized<const S: usize>(
         &mut self,
         p: &Pairs,
@@ -93,8 +106,10 @@ impl MassFlux {
         // The pair pass, with the rank-2 form of ∂χ/∂n folded in when the model has one (two
         // inlined copies, so that the branch is resolved outside the pair loop).
         let factors = p.contact.moment_factors();
-        let (pi, dp, md, tab) =
-            (&mut self.partial_pressure, &mut self.dp, &mut self.mutual_diffusion, &mut self.tables);
+        // The tables for the pair pass and ρ (cut once more by `solve_systems`).
+        let [half_a, c_il, .., x] = self.tables.split::<S>(s);
+        let (pi, dp, md) = (&mut self.partial_pressure, &mut self.dp, &mut self.mutual_diffusion);
+        let tab = [&mut *half_a, &mut *c_il];
         match factors {
             Some(f) => {
                 let q = pair_pass::<S>(p, th, der, Some(f), &mut self.nu, pi, dp, tab, md);
@@ -106,8 +121,46 @@ impl MassFlux {
             }
         }
         let (m, n) = (&p.m[..s], &p.n[..s]);
-        // The species of largest ρ_i, whose equation the constraint Σ_i X_i = 0 replaces.
-        let (rho, c) = (p.rho(), Constraint::new::<S>(p.heaviest_component(), s));
+        // ρ = Σ_i ρ_i (as `Pairs::rho`), the mass fractions x_i = ρ_i/ρ (of every right-hand side)
+        // and the species of largest ρ_i (as `Pairs::heaviest_component`), whose equation the
+        // constraint Σ_i X_i = 0 replaces, over the s entries.
+        for ((x, &mi), &ni) in x.iter_mut().zip(m).zip(n) {
+            *x = mi * ni;
+        }
+        let rho: f64 = x.iter().sum();
+        let r = first_max(x);
+        for x in x.iter_mut() {
+            *x /= rho;
+        }
+        // The reference species r as a constant in each inlined copy of the solves (for the
+        // compile-time sizes; the arms r ≥ S are not compiled), so that the layout changes of
+        // [`Constraint`] have fixed indices.
+        match (S, r) {
+            (1.., 0) => self.solve_systems::<S>(p, der, nonuniform, Constraint::new::<S>(0, s), rho, zeta0),
+            (2.., 1) => self.solve_systems::<S>(p, der, nonuniform, Constraint::new::<S>(1, s), rho, zeta0),
+            (3.., 2) => self.solve_systems::<S>(p, der, nonuniform, Constraint::new::<S>(2, s), rho, zeta0),
+            (4.., 3) => self.solve_systems::<S>(p, der, nonuniform, Constraint::new::<S>(3, s), rho, zeta0),
+            (5.., 4) => self.solve_systems::<S>(p, der, nonuniform, Constraint::new::<S>(4, s), rho, zeta0),
+            _ => self.solve_systems::<S>(p, der, nonuniform, Constraint::new::<S>(r, s), rho, zeta0),
+        }
+    }
+
+    /// The three constrained systems of [`MassFlux::update_sized`] after the pair pass, with the
+    /// constraint `c`, ρ and ζ⁽⁰⁾; the mass fractions x_i are in the tables.
+    #[inline(always)]
+    fn solve_systems<const S: usize>(
+        &mut self,
+        p: &Pairs,
+        der: &HcsDerivatives,
+        nonuniform: &Nonuniform,
+        c: Constraint,
+        rho: f64,
+        zeta0: f64,
+    ) -> Result<(), Error> {
+        let s = sized::<S>(p.s);
+        let (m, n) = (&p.m[..s], &p.n[..s]);
+        let [half_a, c_il, w, z, x] = self.tables.split::<S>(s);
+        let x = &*x;
         let p_i = &self.partial_pressure[..s];
         let pressure: f64 = p_i.iter().sum();
         if c.reduced {
@@ -117,8 +170,8 @@ impl MassFlux {
 
         // Thermal diffusion, spec §8.2: Σ_j (ν_ij − ζ⁽⁰⁾δ_ij) D_j^T = b_i^T, b_i^T = (p_i − (ρ_i/ρ)p)/ρ.
         let b_t = &mut self.thermal_diffusion.as_mut_slice()[..s];
-        for (((b, &pi), &mi), &ni) in b_t.iter_mut().zip(p_i).zip(m).zip(n) {
-            *b = (pi - mi * ni / rho * pressure) / rho;
+        for ((b, &pi), &x_i) in b_t.iter_mut().zip(p_i).zip(x) {
+            *b = (pi - x_i * pressure) / rho;
         }
         c.compact_rows::<1>(b_t);
         let system = "thermal diffusion (D_i^T)";
@@ -128,9 +181,8 @@ impl MassFlux {
         // = (ρ_i/ρ) n_j − δ_ij n_i.
         let df = &mut self.force_mobility.as_mut_slice()[..s * s];
         for (i, df_i) in df.chunks_exact_mut(s).enumerate() {
-            let x_i = m[i] * n[i] / rho;
-            for (x, &nj) in df_i.iter_mut().zip(n) {
-                *x = x_i * nj;
+            for (v, &nj) in df_i.iter_mut().zip(n) {
+                *v = x[i] * nj;
             }
             df_i[i] -= n[i];
         }
@@ -144,7 +196,8 @@ impl MassFlux {
             der,
             &self.dp,
             nonuniform,
-            &mut self.tables,
+            [half_a, c_il, x],
+            [w, z],
             self.thermal_diffusion.as_slice(),
             rho,
             &mut self.mutual_diffusion,
@@ -349,7 +402,7 @@ fn pair_pass<const S: usize>(
     nu: &mut Mat,
     pi: &mut [f64],
     dp: &mut [f64],
-    tab: &mut PairTables,
+    tab: [&mut [f64]; 2],
     source: &mut Mat,
 ) -> [f64; 2] {
     let s = sized::<S>(p.s);
@@ -361,7 +414,8 @@ fn pair_pass<const S: usize>(
     let nu = &mut nu.as_mut_slice()[..ss];
     let source = &mut source.as_mut_slice()[..ss];
     let (pi, dp) = (&mut pi[..s], &mut dp[..s]);
-    let (half_a, c_il) = (&mut tab.half_a[..ss], &mut tab.c[..ss]);
+    let [half_a, c_il] = tab;
+    let (half_a, c_il) = (&mut half_a[..ss], &mut c_il[..ss]);
     let f = factors.map(|f| [&f.dchi_dx[0][..ss], &f.dchi_dx[1][..ss]]);
     let c_nu = 2.0 * p.c.b / p.c.d;
     let b2 = p.c.b2;
@@ -477,18 +531,21 @@ fn diffusion_rhs<const S: usize>(
     der: &HcsDerivatives,
     dp: &[f64],
     nonuniform: &Nonuniform,
-    tab: &mut PairTables,
+    tab: [&[f64]; 3],
+    tab_j: [&mut [f64]; 2],
     thermal_diffusion: &[f64],
     rho: f64,
     out: &mut Mat,
 ) {
     let s = sized::<S>(p.s);
     let ss = s * s;
-    let (m, n) = (&p.m[..s], &p.n[..s]);
+    let m = &p.m[..s];
     let (dp, dzeta0, d_t) = (&dp[..s], &der.dzeta0[..s], &thermal_diffusion[..s]);
     let dt = &der.dt.as_slice()[..ss];
-    let (half_a, c_il) = (&tab.half_a[..ss], &tab.c[..ss]);
-    let (w, z) = (&mut tab.w[..s], &mut tab.z[..s]);
+    let [half_a, c_il, x] = tab;
+    let (half_a, c_il, x) = (&half_a[..ss], &c_il[..ss], &x[..s]);
+    let [w, z] = tab_j;
+    let (w, z) = (&mut w[..s], &mut z[..s]);
     let out = &mut out.as_mut_slice()[..ss];
     // ρ/m_j and (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j.
     for j in 0..s {
@@ -502,7 +559,7 @@ fn diffusion_rhs<const S: usize>(
         // + Σ_l ½A_il G_ilj/d (O(s²) per row for the built-in contact models, see [`Nonuniform`]).
         nonuniform.add_gradient_sums::<S>(i, row(half_a, i, s), out_i);
         // B_ij from −M̃_ij/d.
-        let (x_i, d_ti) = (m[i] * n[i] / rho, d_t[i]);
+        let (x_i, d_ti) = (x[i], d_t[i]);
         for j in 0..s {
             out_i[j] = z[j] * d_ti + w[j] * (out_i[j] - x_i * dp[j]);
         }
