@@ -11,7 +11,8 @@
 //! - drives its kinetic system through ω: the right-hand side holds −((d+2)/2)(T_i²/m_i) Σ_l ω̂_il Y_lj
 //!   with ω̂_il = n_i(ω_il − ζ⁽⁰⁾δ_il)/(n_lT_l) (see [`PairTerms`]);
 //! - completes the kinetic coefficient, X^k = X̄ + ((d+2)/2) s_i Y_ij, s_i = T_i/m_i, where X̄ solves
-//!   (γ − cζ⁽⁰⁾) X̄ = r with c = 2 (λ), ½ (L), 3/2 (D_q);
+//!   (γ − cζ⁽⁰⁾) X̄ = r with c = 2 (λ), ½ (L), 3/2 (D_q) (for s ≤ 3 by the adjugate, [`ShiftedInverse`],
+//!   else by LU: [`solve_shifted`]);
 //! - enters its collisional transfer K_i[X^k, Y] (see [`PairTerms`]).
 //!
 //! Every pair factor is formed once per state ([`HeatFlux::pair_terms`]), and whatever is only
@@ -269,9 +270,8 @@ impl HeatFlux {
         rest: f64,
     ) -> Result<(), Error> {
         let h = (p.c.d + 2.0) / 2.0;
-        self.lu.load_shifted::<S>(&self.tables.gamma, -2.0 * zeta0);
-        self.lu.factor::<S>("thermal conductivity (λ_i)")?;
-        self.lu.substitute::<S>(&mut self.lambda_bar);
+        let system = "thermal conductivity (λ_i)";
+        solve_shifted::<S, 1>(&mut self.lu, &self.tables.gamma, -2.0 * zeta0, &mut self.lambda_bar, system)?;
         let (lb, lk) = (&self.lambda_bar.as_slice()[..s], &mut self.conductivity_partial.as_mut_slice()[..s]);
         let (s_i, y, x_colsum) = (&th.s_i[..s], &self.y_lambda[..s], &self.x_colsum[..s]);
         let mut sum = rest;
@@ -365,12 +365,9 @@ impl HeatFlux {
             add_products::<S, 1>(s, [(omega, df)], rl);
             add_products::<S, 2>(s, [(kst, n_dt), (omega, y)], rq);
         }
-        self.lu.load_shifted::<S>(&self.tables.gamma, -0.5 * zeta0);
-        self.lu.factor::<S>("thermal mobility (L_ij)")?;
-        self.lu.substitute::<S>(&mut self.mobility_kinetic);
-        self.lu.load_shifted::<S>(&self.tables.gamma, -1.5 * zeta0);
-        self.lu.factor::<S>("Dufour coefficients (D_q,ij)")?;
-        self.lu.substitute::<S>(&mut self.dufour_kinetic);
+        let (lu, gamma) = (&mut self.lu, &self.tables.gamma);
+        solve_shifted::<S, S>(lu, gamma, -0.5 * zeta0, &mut self.mobility_kinetic, "thermal mobility (L_ij)")?;
+        solve_shifted::<S, S>(lu, gamma, -1.5 * zeta0, &mut self.dufour_kinetic, "Dufour coefficients (D_q,ij)")?;
         let (lk, dk) =
             (&mut self.mobility_kinetic.as_mut_slice()[..s * s], &mut self.dufour_kinetic.as_mut_slice()[..s * s]);
         complete_kinetic(s, h, s_i, df, lk);
@@ -606,6 +603,102 @@ fn products_any<const K: usize>(s: usize, terms: [(&[f64], &[f64]); K], out: &mu
     }
 }
 
+/// Solves the heat-flux system (γ + shift·I) X = B in place of B (s × m, m = M when M > 0; shift
+/// = −cζ⁽⁰⁾, module docs): for s = S ≤ 3 by the adjugate ([`ShiftedInverse`]), else by the LU
+/// factorisation (with its `Error::Singular` naming `system`).
+#[inline(always)]
+fn solve_shifted<const S: usize, const M: usize>(
+    lu: &mut Lu,
+    gamma: &Mat,
+    shift: f64,
+    b: &mut Mat,
+    system: &'static str,
+) -> Result<(), Error> {
+    if (1..=3).contains(&S) {
+        ShiftedInverse::<S>::new(gamma.as_slice(), shift, system)?.apply::<M>(b.as_mut_slice());
+        return Ok(());
+    }
+    lu.load_shifted::<S>(gamma, shift);
+    lu.factor::<S>(system)?;
+    lu.substitute::<S>(b);
+    Ok(())
+}
+
+/// The inverse of A = γ + shift·I for s = S ≤ 3 as adj(A)/det A (Cramer's rule): no pivoting, no
+/// factor buffer, the s² entries of A read once into registers. adj(A)_ij is the cofactor C_ji:
+/// for s = 2, C_ij = (−1)^(i+j) A_(1−i)(1−j); for s = 3, with indices mod 3,
+/// C_ij = A_(i+1)(j+1)A_(i+2)(j+2) − A_(i+1)(j+2)A_(i+2)(j+1) (the sign is in the cyclic order); for
+/// s = 1, adj = 1. det A = Σ_j A_0j C_0j. The same verdict as [`Lu::factor`]: A is singular when
+/// q = det A · (1/det A) is not finite (det = 0: 0·∞; det non-finite, which every non-finite
+/// entry of A makes it, as each appears in a product of the expansion: ∞·0 or ∞; |det| < 2⁻¹⁰²⁴,
+/// whose reciprocal overflows).
+struct ShiftedInverse<const S: usize> {
+    /// adj(A).
+    adj: [[f64; S]; S],
+    /// 1/det A.
+    inv_det: f64,
+}
+
+impl<const S: usize> ShiftedInverse<S> {
+    #[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
+    #[inline(always)]
+    fn new(gamma: &[f64], shift: f64, system: &'static str) -> Result<Self, Error> {
+        let g = &gamma[..S * S];
+        let mut a = [[0.0; S]; S];
+        for i in 0..S {
+            a[i].copy_from_slice(&g[i * S..][..S]);
+            a[i][i] += shift;
+        }
+        let mut adj = [[0.0; S]; S];
+        for i in 0..S {
+            for j in 0..S {
+                adj[i][j] = cofactor(&a, j, i);
+            }
+        }
+        let mut det = 0.0;
+        for j in 0..S {
+            det += a[0][j] * adj[j][0];
+        }
+        let inv_det = 1.0 / det;
+        let q = det * inv_det;
+        if q - q == 0.0 { Ok(Self { adj, inv_det }) } else { Err(Error::Singular { system }) }
+    }
+
+    /// X = adj(A) B / det A in place of B (S × m row-major; m = M when M > 0, else S).
+    #[inline(always)]
+    fn apply<const M: usize>(&self, b: &mut [f64]) {
+        let m = if M == 0 { S } else { M };
+        let b = &mut b[..S * m];
+        let mut rhs = [[0.0; S]; S];
+        for k in 0..S {
+            rhs[k][..m].copy_from_slice(&b[k * m..][..m]);
+        }
+        for i in 0..S {
+            for j in 0..m {
+                let mut x = 0.0;
+                for k in 0..S {
+                    x += self.adj[i][k] * rhs[k][j];
+                }
+                b[i * m + j] = x * self.inv_det;
+            }
+        }
+    }
+}
+
+/// The cofactor C_ij of the S × S matrix a, S ≤ 3 (see [`ShiftedInverse`]).
+#[inline(always)]
+fn cofactor<const S: usize>(a: &[[f64; S]; S], i: usize, j: usize) -> f64 {
+    match S {
+        1 => 1.0,
+        2 if (i + j).is_multiple_of(2) => a[1 - i][1 - j],
+        2 => -a[1 - i][1 - j],
+        _ => {
+            let (i1, i2, j1, j2) = ((i + 1) % S, (i + 2) % S, (j + 1) % S, (j + 2) % S);
+            a[i1][j1] * a[i2][j2] - a[i1][j2] * a[i2][j1]
+        }
+    }
+}
+
 /// The kinetic coefficient from the solution X̄ of its heat-flux system (module docs):
 /// X^k_ij = X̄_ij + ((d+2)/2) s_i Y_ij, in place of X̄ (s × s).
 #[inline(always)]
@@ -801,4 +894,81 @@ fn table_sums(
         kst_i[i] += h_t2 * n[i] * s_i[i];
     }
     lambda_y + lambda_t * temp
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A regular test matrix with off-diagonal entries of both signs.
+    fn gamma(s: usize) -> Mat {
+        let mut g = Mat::zeros(s, s);
+        g.set_with(|i, j| if i == j { 3.0 + i as f64 } else { (1.0 + (i + 2 * j) as f64).recip() - 0.3 });
+        g
+    }
+
+    /// The adjugate route of s ≤ 3 against the LU route, for one and for s right-hand sides.
+    #[test]
+    fn shifted_inverse_matches_lu() {
+        fn check<const S: usize>() {
+            let (g, shift) = (gamma(S), -0.7);
+            for m in [1, S] {
+                let mut b = Mat::zeros(S, m);
+                b.set_with(|i, j| 1.0 + i as f64 - 0.5 * j as f64);
+                let mut x_lu = b.clone();
+                let mut lu = Lu::new(S);
+                lu.load_shifted::<0>(&g, shift);
+                lu.factor::<0>("x").unwrap();
+                lu.solve::<0>(&mut x_lu, "x").unwrap();
+                let inv = ShiftedInverse::<S>::new(g.as_slice(), shift, "x").unwrap();
+                if m == 1 {
+                    inv.apply::<1>(b.as_mut_slice())
+                } else {
+                    inv.apply::<S>(b.as_mut_slice())
+                }
+                for (a, e) in b.as_slice().iter().zip(x_lu.as_slice()) {
+                    assert!((a - e).abs() < 1e-14 * e.abs().max(1.0), "s = {S}: {a} vs {e}");
+                }
+            }
+        }
+        check::<1>();
+        check::<2>();
+        check::<3>();
+    }
+
+    /// A singular A (a zero determinant through the shift, a zero row) and a non-finite entry are
+    /// `Error::Singular` naming the system, as for [`Lu::factor`].
+    #[test]
+    fn singular_shifted_systems_are_errors() {
+        fn check<const S: usize>() {
+            let g = gamma(S);
+            let mut zero_row = g.clone();
+            zero_row.row_mut(S - 1).fill(0.0);
+            let mut cases = vec![(zero_row, 0.0)];
+            for bad in [f64::NAN, f64::INFINITY, -f64::INFINITY] {
+                let mut a = g.clone();
+                a[(S - 1, 0)] = bad;
+                cases.push((a, 0.0));
+                let mut a = g.clone();
+                a[(0, 0)] = bad;
+                cases.push((a, 0.0));
+            }
+            // A + shift·I singular for s = 1 and s = 2 (a diagonal 2 × 2 with a zero eigenvalue).
+            if S <= 2 {
+                let mut a = Mat::zeros(S, S);
+                a.set_with(|i, j| if i == j { 1.0 + i as f64 } else { 0.0 });
+                cases.push((a, -1.0));
+            }
+            for (a, shift) in &cases {
+                match ShiftedInverse::<S>::new(a.as_slice(), *shift, "x") {
+                    Err(Error::Singular { system: "x" }) => {}
+                    Err(other) => panic!("s = {S}: {other:?} for {a:?}"),
+                    Ok(_) => panic!("s = {S}: no error for {a:?}"),
+                }
+            }
+        }
+        check::<1>();
+        check::<2>();
+        check::<3>();
+    }
 }
