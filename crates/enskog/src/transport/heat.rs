@@ -664,20 +664,21 @@ impl<const S: usize> ShiftedInverse<S> {
         if q - q == 0.0 { Ok(Self { adj, inv_det }) } else { Err(Error::Singular { system }) }
     }
 
-    /// X = adj(A) B / det A in place of B (S × m row-major; m = M when M > 0, else S).
+    /// X = adj(A) B / det A in place of B (S × m row-major; m = M when M > 0, else S), column by
+    /// column (column j of X needs only column j of B, so no copy of B).
     #[inline(always)]
     fn apply<const M: usize>(&self, b: &mut [f64]) {
         let m = if M == 0 { S } else { M };
         let b = &mut b[..S * m];
-        let mut rhs = [[0.0; S]; S];
-        for k in 0..S {
-            rhs[k][..m].copy_from_slice(&b[k * m..][..m]);
-        }
-        for i in 0..S {
-            for j in 0..m {
+        for j in 0..m {
+            let mut b_j = [0.0; S];
+            for k in 0..S {
+                b_j[k] = b[k * m + j];
+            }
+            for i in 0..S {
                 let mut x = 0.0;
                 for k in 0..S {
-                    x += self.adj[i][k] * rhs[k][j];
+                    x += self.adj[i][k] * b_j[k];
                 }
                 b[i * m + j] = x * self.inv_det;
             }
