@@ -160,26 +160,38 @@ impl RateCoef {
     }
 }
 
-/// [`RateCoef`] of every ordered pair (row-major), once per state; for the unordered kernel
-/// ([`unordered`]) the self pairs with t_ii = 1 folded in ([`RateCoef::with_unit_t`]; the row kernel
-/// evaluates them as any pair, where the fold measured slower).
+/// [`RateCoef`] of every ordered pair (row-major), once per state, with the species taken in the
+/// cyclic order that starts at species `r`: position a holds species (r + a) mod s (`r` = 0: the
+/// natural order). The solver for s > 2 puts its reference species first this way, so that every
+/// index of the reduced equations (k ≠ r) is known at compile time ([`HcsSolver::newton_general`]).
+/// For the unordered kernel ([`unordered`]) the self pairs with t_ii = 1 folded in
+/// ([`RateCoef::with_unit_t`]; the row kernel evaluates them as any pair, where the fold measured slower).
 #[inline(always)]
-fn rate_coefficients<const S: usize>(p: &Pairs, coef: &mut [RateCoef]) {
+fn rate_coefficients<const S: usize>(p: &Pairs, r: usize, coef: &mut [RateCoef]) {
     let s = sized::<S>(p.s);
     let k = 2.0 * p.c.b / p.c.d;
     // Every table cut to s² once, so that the rows below need no length checks of their own.
     let (n, coef) = (&p.n[..s], &mut coef[..s * s]);
     let (chi, sigma_dm1, eps) = (&p.chi[..s * s], &p.sigma_dm1[..s * s], &p.eps[..s * s]);
-    for i in 0..s {
+    for a in 0..s {
+        let i = rotated(s, r, a);
         let range = i * s..(i + 1) * s;
-        let (chi, sigma_dm1, eps) = (&chi[range.clone()], &sigma_dm1[range.clone()], &eps[range.clone()]);
-        for (j, c) in coef[range].iter_mut().enumerate() {
+        let (chi, sigma_dm1, eps) = (&chi[range.clone()], &sigma_dm1[range.clone()], &eps[range]);
+        for (b, c) in coef[a * s..(a + 1) * s].iter_mut().enumerate() {
+            let j = rotated(s, r, b);
             *c = RateCoef::new(k, sigma_dm1[j], n[j] * chi[j], eps[j]);
         }
         if unordered::<S>(s) {
-            coef[i * s + i] = coef[i * s + i].with_unit_t();
+            coef[a * s + a] = coef[a * s + a].with_unit_t();
         }
     }
+}
+
+/// The species at position a of the cyclic order that starts at `r` (< s): (r + a) mod s.
+#[inline(always)]
+fn rotated(s: usize, r: usize, a: usize) -> usize {
+    let i = r + a;
+    if i >= s { i - s } else { i }
 }
 
 /// Whether [`rates_kernel`] runs over unordered pairs (s ≤ 3) rather than rows.
@@ -316,7 +328,7 @@ pub fn partial_cooling_rates(p: &Pairs, t_i: &[f64], zeta: &mut [f64], nu: &mut 
     let u: Vec<f64> = s2.iter().map(|x| 1.0 / x).collect();
     let mut coef = vec![RateCoef::default(); p.s * p.s];
     crate::with_size!(p.s, S => {
-        rate_coefficients::<S>(p, &mut coef);
+        rate_coefficients::<S>(p, 0, &mut coef);
         rates_kernel::<S, false>(p.s, &coef, &s2, &u, zeta, nu, &mut [])
     });
 }
@@ -517,12 +529,14 @@ impl Rates {
         }
     }
 
-    /// The per-state coefficients of the state in `p`.
-    fn setup<const S: usize>(&mut self, p: &Pairs) {
+    /// The per-state coefficients of the state in `p`, the species in the cyclic order that starts
+    /// at the reference species `r` (position a: species (r + a) mod s, see [`rate_coefficients`]).
+    fn setup<const S: usize>(&mut self, p: &Pairs, r: usize) {
         let s = sized::<S>(p.s);
-        rate_coefficients::<S>(p, &mut self.coef);
-        for (tm, m) in self.tm[..s].iter_mut().zip(&p.m[..s]) {
-            *tm = 2.0 * p.temperature / m;
+        rate_coefficients::<S>(p, r, &mut self.coef);
+        let m = &p.m[..s];
+        for (a, tm) in self.tm[..s].iter_mut().enumerate() {
+            *tm = 2.0 * p.temperature / m[rotated(s, r, a)];
         }
     }
 
@@ -555,10 +569,11 @@ struct RatesView<'a> {
 }
 
 impl RatesView<'_> {
-    /// Evaluates at ratios g (T_i = T g_i), the Jacobian with `JAC`; returns (Σ_k f_k², max_k |f_k|)
-    /// with the scaled residuals f_k = (ζ_k − ζ_r)/max(ν_k, ν_r), k ≠ r.
+    /// Evaluates at ratios g (T_i = T g_i, in the order of [`Rates::setup`], the reference species r
+    /// at position 0), the Jacobian with `JAC`; returns (Σ_k f_k², max_k |f_k|) with the scaled
+    /// residuals f_k = (ζ_k − ζ_r)/max(ν_k, ν_r), k ≠ r (positions 1 … s − 1).
     #[inline(always)]
-    fn eval<const S: usize, const JAC: bool>(&mut self, s: usize, r: usize, g: &[f64]) -> (f64, f64) {
+    fn eval<const S: usize, const JAC: bool>(&mut self, s: usize, g: &[f64]) -> (f64, f64) {
         let s = sized::<S>(s);
         let (g, tm, s2, u) = (&g[..s], &self.tm[..s], &mut self.s2[..s], &mut self.u[..s]);
         for k in 0..s {
@@ -568,12 +583,10 @@ impl RatesView<'_> {
         rates_kernel::<S, JAC>(s, self.coef, s2, u, self.zeta, self.nu, self.jac);
         let (zeta, nu) = (&self.zeta[..s], &self.nu[..s]);
         let (mut sq, mut mx) = (0.0, 0.0f64);
-        for k in 0..s {
-            if k != r {
-                let f = (zeta[k] - zeta[r]) / larger(nu[k], nu[r]);
-                sq += f * f;
-                mx = larger(f.abs(), mx);
-            }
+        for k in 1..s {
+            let f = (zeta[k] - zeta[0]) / larger(nu[k], nu[0]);
+            sq += f * f;
+            mx = larger(f.abs(), mx);
         }
         if sq.is_finite() { (sq, mx) } else { (f64::INFINITY, f64::INFINITY) }
     }
@@ -587,44 +600,101 @@ fn finite(values: &[f64]) -> bool {
     values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
 }
 
-/// Newton direction from the last evaluation in `rates` into `step` (u_r fixed at 0), for s > 2; false
-/// if singular. The s − 1 equations are ζ_k − ζ_r = 0 (k ≠ r) in the unknowns u_l (l ≠ r). With
-/// `refactor` false, the factorisation of the previous call is reused (a simplified-Newton step,
-/// for the polishing step only: there the previous Jacobian is within the last step size of the
-/// current one, so the step still reaches round-off).
+/// The reduced 2 × 2 Newton matrix of s = 3 factorised in registers: the elimination of
+/// `Lu::factor_2x2` (pivot on the larger of |a_00|, |a_10|, l = a_10/a_00, u_11 = a_11 − l a_01, and
+/// singular unless u_00, u_11 are non-zero and u_00, u_01, l, u_11 finite) with the reciprocals
+/// 1/u_00, 1/u_11 of its substitution taken once per factorisation (the same values).
+#[derive(Debug, Clone, Copy, Default)]
+struct Lu2 {
+    swap: bool,
+    u01: f64,
+    l: f64,
+    inv00: f64,
+    inv11: f64,
+}
+
+impl Lu2 {
+    /// The factors of the row-major `a`, or None if singular.
+    #[inline(always)]
+    fn factor(a: [f64; 4]) -> Option<Self> {
+        let swap = a[2].abs() > a[0].abs();
+        let [u00, u01, a10, a11] = if swap { [a[2], a[3], a[0], a[1]] } else { a };
+        let l = a10 / u00;
+        let u11 = a11 - l * u01;
+        let regular = u00 != 0.0 && u11 != 0.0 && finite(&[u00, u01, l, u11]);
+        regular.then(|| Self { swap, u01, l, inv00: 1.0 / u00, inv11: 1.0 / u11 })
+    }
+
+    /// x with A x = b: the rows swapped as in the factorisation, x_1 = (b_1 − l b_0)/u_11,
+    /// x_0 = (b_0 − u_01 x_1)/u_00 (by the reciprocals), as `Lu::solve_2x2`.
+    #[inline(always)]
+    fn solve(&self, b: [f64; 2]) -> [f64; 2] {
+        let [b0, b1] = if self.swap { [b[1], b[0]] } else { b };
+        let x1 = (b1 - self.l * b0) * self.inv11;
+        [(b0 - self.u01 * x1) * self.inv00, x1]
+    }
+}
+
+/// The factorisation a Newton direction reuses (see [`direction`]): for s = 3 the 2 × 2 [`Lu2`] in
+/// registers, otherwise the (s − 1) × (s − 1) [`Lu`] with its right-hand side.
+struct NewtonFactors<'a> {
+    lu2: Lu2,
+    lu: &'a mut Lu,
+    rhs: &'a mut Mat,
+}
+
+/// Newton direction from the last evaluation in `rates` into `step`, for s > 2 (the species in the
+/// order of [`Rates::setup`], the reference r at position 0, whose u_r = 0 is fixed: step_0 = 0);
+/// false if singular. The s − 1 equations are ζ_k − ζ_r = 0 (k = 1 … s − 1) in the unknowns u_l
+/// (l = 1 … s − 1), with the reduced matrix of [`reduced_matrix`] (r = 0) and the right-hand sides
+/// ζ_r − ζ_k. With `refactor` false, the factorisation of the previous call is reused (a
+/// simplified-Newton step, for the polishing and chord steps only: there the previous Jacobian is
+/// within the last step size of the current one, so the step still reaches round-off). Either
+/// route checks the step for finiteness as `Lu::solve_reduced` does.
 #[inline(always)]
 fn direction<const S: usize>(
     rates: &RatesView<'_>,
-    lu: &mut Lu,
-    rhs: &mut Mat,
+    f: &mut NewtonFactors<'_>,
     step: &mut [f64],
-    r: usize,
     refactor: bool,
 ) -> bool {
     let s = sized::<S>(step.len());
     let m = s - 1;
-    let idx = |a: usize| if a < r { a } else { a + 1 };
-    let (jac, zeta) = (&rates.jac[..s * s], &rates.zeta[..s]);
-    let b = &mut rhs.as_mut_slice()[..m];
-    for (a, k) in (0..m).map(idx).enumerate() {
-        b[a] = zeta[r] - zeta[k];
+    let (jac, zeta, step) = (&rates.jac[..s * s], &rates.zeta[..s], &mut step[..s]);
+    step[0] = 0.0;
+    if m == 2 {
+        if refactor {
+            let mut a = [0.0; 4];
+            reduced_matrix::<S>(s, jac, 0, &mut a);
+            match Lu2::factor(a) {
+                Some(lu2) => f.lu2 = lu2,
+                None => return false,
+            }
+        }
+        let x = f.lu2.solve(std::array::from_fn(|a| zeta[0] - zeta[a + 1]));
+        if !finite(&x) {
+            return false;
+        }
+        step[1..].copy_from_slice(&x);
+        return true;
+    }
+    let b = &mut f.rhs.as_mut_slice()[..m];
+    for (a, b) in b.iter_mut().enumerate() {
+        *b = zeta[0] - zeta[a + 1];
     }
     if refactor {
-        reduced_matrix::<S>(s, jac, r, lu.matrix().as_mut_slice());
-        if lu.factor_reduced::<S>("HCS Newton").is_err() {
+        reduced_matrix::<S>(s, jac, 0, f.lu.matrix().as_mut_slice());
+        if f.lu.factor_reduced::<S>("HCS Newton").is_err() {
             return false;
         }
     }
     // The checked solve of `Lu::solve_reduced`, its finiteness check inline on the m values.
-    lu.substitute_reduced::<S>(rhs);
-    let (step, x) = (&mut step[..s], &rhs.as_slice()[..m]);
+    f.lu.substitute_reduced::<S>(f.rhs);
+    let x = &f.rhs.as_slice()[..m];
     if !finite(x) {
         return false;
     }
-    step[r] = 0.0;
-    for (a, &x) in x.iter().enumerate() {
-        step[idx(a)] = x;
-    }
+    step[1..].copy_from_slice(x);
     true
 }
 
@@ -768,6 +838,9 @@ pub struct HcsSolver {
     pub hcs: Hcs,
     /// The iterate as ratios g_k = e^{u_k} = T_k/T_r (g_r = 1).
     g: Vec<f64>,
+    /// For s > 2: the iterate in the order of [`Rates::setup`] (g_r first), and the trial point and
+    /// step in that order.
+    iterate: Vec<f64>,
     step: Vec<f64>,
     trial: Vec<f64>,
     rates: Rates,
@@ -785,6 +858,7 @@ impl HcsSolver {
         Self {
             hcs: Hcs::with_species(s),
             g: vec![1.0; s],
+            iterate: vec![1.0; s],
             step: vec![0.0; s],
             trial: vec![1.0; s],
             rates: Rates::new(s),
@@ -921,15 +995,20 @@ impl HcsSolver {
     fn newton_general<const S: usize>(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
         let s = sized::<S>(p.s);
         let tol = opts.tolerance;
-        self.rates.setup::<S>(p);
+        // The species in the cyclic order from r (position a: species (r + a) mod s), so that r is
+        // at position 0 and every index of the reduced equations is known at compile time.
+        self.rates.setup::<S>(p, r);
         // The buffers cut to s once; `g` and `trial` are swapped as references, and the iterate is
-        // moved back into `self.g` on exit if it ends in the other buffer.
-        let Self { g, trial, step, rates, lu, rhs, .. } = self;
-        let (mut g, mut trial, step) = (&mut g[..s], &mut trial[..s], &mut step[..s]);
+        // written back into `self.g` (natural order) on exit.
+        let Self { g: g_out, iterate, trial, step, rates, lu, rhs, .. } = self;
+        let (g_out, mut g, mut trial, step) = (&mut g_out[..s], &mut iterate[..s], &mut trial[..s], &mut step[..s]);
+        for (a, g) in g.iter_mut().enumerate() {
+            *g = g_out[rotated(s, r, a)];
+        }
         let mut rates = rates.view::<S>(s);
-        let mut flipped = false;
+        let mut factors = NewtonFactors { lu2: Lu2::default(), lu, rhs };
         let result = 'solve: {
-            let (mut merit, mut res) = rates.eval::<S, true>(s, r, g);
+            let (mut merit, mut res) = rates.eval::<S, true>(s, g);
             // Whether `rates.jac` is at `g`; c of the last full Newton step (NaN: unknown).
             let (mut jac_at_g, mut contraction) = (true, f64::NAN);
             let (mut polish, mut settled, mut factored, mut chord) = (false, false, false, false);
@@ -942,10 +1021,10 @@ impl HcsSolver {
                 // The polishing and chord steps reuse the last factorisation (see `direction`).
                 let reuse = factored && (converged || chord);
                 if !reuse && !jac_at_g {
-                    rates.eval::<S, true>(s, r, g);
+                    rates.eval::<S, true>(s, g);
                     jac_at_g = true;
                 }
-                if !direction::<S>(&rates, lu, rhs, step, r, !reuse) {
+                if !direction::<S>(&rates, &mut factors, step, !reuse) {
                     break 'solve (converged, it, res);
                 }
                 factored = true;
@@ -955,20 +1034,20 @@ impl HcsSolver {
                 let tries = if reuse { 1 } else { 40 };
                 let mut accepted = false;
                 for _ in 0..tries {
-                    for k in 0..s {
-                        // u_k + λ δ_k (δ_r = 0: g_r is unchanged, as e^0 = 1 exactly)
-                        trial[k] = if k == r { g[k] } else { g[k] * exp_step::<false>(lambda * step[k]) };
+                    // u_k + λ δ_k (δ_r = 0: g_r is unchanged, as e^0 = 1 exactly)
+                    trial[0] = g[0];
+                    for k in 1..s {
+                        trial[k] = g[k] * exp_step::<false>(lambda * step[k]);
                     }
                     let c_res = contraction * res;
                     let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
                     let with_jac = !converged && !reuse && !next_chord;
                     let (m_new, r_new) =
-                        if with_jac { rates.eval::<S, true>(s, r, trial) } else { rates.eval::<S, false>(s, r, trial) };
+                        if with_jac { rates.eval::<S, true>(s, trial) } else { rates.eval::<S, false>(s, trial) };
                     jac_at_g = false;
                     let armijo = m_new <= (1.0 - 1e-4 * lambda) * merit;
                     if armijo || (converged && m_new < merit) {
                         std::mem::swap(&mut g, &mut trial);
-                        flipped = !flipped;
                         if !reuse && lambda == 1.0 {
                             contraction = r_new / (res * res);
                         }
@@ -991,8 +1070,8 @@ impl HcsSolver {
             }
             (res <= tol, opts.max_iterations, res)
         };
-        if flipped {
-            std::mem::swap(&mut self.g, &mut self.trial);
+        for (a, g) in g.iter().enumerate() {
+            g_out[rotated(s, r, a)] = *g;
         }
         result
     }
