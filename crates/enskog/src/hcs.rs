@@ -1287,72 +1287,66 @@ impl HcsDerivatives {
     }
 
     /// The reduced system of [`HcsDerivatives::update`] (its right-hand sides in `rhs`,
-    /// see [`reduced_rhs`]) and ∂T_l/∂n_j = T_l (a_j + v_lj) into `dt`.
+    /// see [`reduced_rhs`]) and ∂T_l/∂n_j = T_l (a_j + v_lj) into `dt`. Row a of the reduced system
+    /// is species l = a + [a ≥ r]; its solution v_lj goes straight into row l of `dt`: for s = 2 by
+    /// the scalar M = [`Thermal::slope`], for s = 3 by the 2 × 2 [`Lu2`] (the factorisation of
+    /// `Lu::factor_2x2` in registers), otherwise by [`Lu`].
     fn solve_reduced<const S: usize>(&mut self, p: &Pairs, th: &Thermal, r: usize) -> Result<(), Error> {
         const SYSTEM: &str = "HCS density derivatives";
         let s = sized::<S>(p.s);
         let m = s - 1;
+        // r < s (the reference species); the bound stated so that every index below is known in range.
+        let r = r.min(m);
+        let row = |a: usize| a + usize::from(a >= r);
         let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
         let jt = &self.jt.as_slice()[..s * s];
         let dt = &mut self.dt.as_mut_slice()[..s * s];
-        // Σ_l n_l T_l, and T − T_j in row r of dt (which becomes a_j, then T_r a_j).
-        let nt: f64 = n.iter().zip(t_i).map(|(a, b)| a * b).sum();
-        for j in 0..s {
-            dt[r * s + j] = p.temperature - t_i[j];
-        }
-        // s = 1: no equation besides Σ_l n_l T_l = nT.
+        let rhs = &mut self.rhs.as_mut_slice()[..m * s];
         if m == 1 {
             // s = 2: M is a scalar (the solver's [`Thermal::slope`]), v_oj = −(∂ζ_o/∂n_j − ∂ζ_r/∂n_j)/M.
-            let o = 1 - r;
             let a = th.slope;
             if a == 0.0 || !a.is_finite() {
                 return Err(Error::Singular { system: SYSTEM });
             }
-            let (inv, c) = (1.0 / a, n[o] * t_i[o]);
-            let rhs = [self.rhs.as_slice()[0], self.rhs.as_slice()[1]];
+            let inv = 1.0 / a;
             for j in 0..s {
-                let v = rhs[j] * inv;
-                dt[o * s + j] = v;
-                dt[r * s + j] -= c * v;
+                dt[row(0) * s + j] = rhs[j] * inv;
             }
-        } else if m > 1 {
+        } else if m == 2 {
+            let mut a = [0.0; 4];
+            reduced_matrix::<S>(s, jt, r, &mut a);
+            let lu = Lu2::factor(a).ok_or(Error::Singular { system: SYSTEM })?;
+            for j in 0..s {
+                let v = lu.solve([rhs[j], rhs[s + j]]);
+                for (a, v) in v.into_iter().enumerate() {
+                    dt[row(a) * s + j] = v;
+                }
+            }
+        } else if m > 2 {
             reduced_matrix::<S>(s, jt, r, self.lu.matrix().as_mut_slice());
             self.lu.factor_reduced::<S>(SYSTEM)?;
             self.lu.substitute_reduced::<S>(&mut self.rhs);
             let v = &self.rhs.as_slice()[..m * s];
-            // v_lj into the rows l ≠ r of dt, and the sum over l of a_j.
-            let (before, rest) = dt.split_at_mut(r * s);
-            let (acc, after) = rest.split_at_mut(s);
             for a in 0..m {
-                let l = if a < r { a } else { a + 1 };
-                let dt_l =
-                    if l < r { &mut before[l * s..(l + 1) * s] } else { &mut after[(l - r - 1) * s..(l - r) * s] };
-                dt_l.copy_from_slice(&v[a * s..(a + 1) * s]);
-                let c = n[l] * t_i[l];
-                for (x, y) in acc.iter_mut().zip(dt_l.iter()) {
-                    *x -= c * y;
-                }
+                dt[row(a) * s..(row(a) + 1) * s].copy_from_slice(&v[a * s..(a + 1) * s]);
             }
         }
-        // a_j = (T − T_j − Σ_{l≠r} n_l T_l v_lj)/Σ_l n_l T_l, then ∂T_l/∂n_j = T_l (a_j + v_lj).
+        // a_j = (T − T_j − Σ_{l≠r} n_l T_l v_lj)/Σ_l n_l T_l, then ∂T_l/∂n_j = T_l (a_j + v_lj), and
+        // ∂T_r/∂n_j = T_r a_j (s = 1: no equation besides Σ_l n_l T_l = nT).
+        let nt: f64 = n.iter().zip(t_i).map(|(a, b)| a * b).sum();
         let inv = 1.0 / nt;
-        let (before, rest) = dt.split_at_mut(r * s);
-        let (a_row, after) = rest.split_at_mut(s);
-        for x in a_row.iter_mut() {
-            *x *= inv;
-        }
-        for (l, dt_l) in before
-            .chunks_exact_mut(s)
-            .enumerate()
-            .chain(after.chunks_exact_mut(s).enumerate().map(|(b, x)| (b + r + 1, x)))
-        {
-            let t_l = t_i[l];
-            for (x, a) in dt_l.iter_mut().zip(a_row.iter()) {
-                *x = t_l * (a + *x);
+        for j in 0..s {
+            let mut acc = p.temperature - t_i[j];
+            for a in 0..m {
+                let l = row(a);
+                acc -= n[l] * t_i[l] * dt[l * s + j];
             }
-        }
-        for x in a_row.iter_mut() {
-            *x *= t_i[r];
+            let a_j = acc * inv;
+            for a in 0..m {
+                let l = row(a);
+                dt[l * s + j] = t_i[l] * (a_j + dt[l * s + j]);
+            }
+            dt[r * s + j] = t_i[r] * a_j;
         }
         Ok(())
     }
