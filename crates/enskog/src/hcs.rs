@@ -1258,7 +1258,8 @@ impl HcsDerivatives {
 
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        let r = th.reference;
+        // r < s (the reference species of the solver); the bound stated so that its rows are known in range.
+        let r = th.reference.min(s - 1);
         // ∂ζ_k/∂ln T_l and Z_ij in one pass over pairs, then ∂ζ_i/∂n_k and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k
         // (the δ terms D_k from the solver's tables); the part through ∂T_l/∂n_k follows the solve.
         let tables = &th.cooling;
