@@ -261,7 +261,7 @@ impl Thermal {
     /// [`Thermal::update`] for s = S known at compile time (S = 0: any s): t_ij = s_j (1/s_i) (one
     /// division per species; t_ii = 1 exactly), and w_ij = w_ji over unordered pairs (one square root
     /// per pair; w_ii = √(4 s_i) = 2√s_i, exactly).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn update_sized<const S: usize>(&mut self, pairs: &Pairs, t_i: &[f64]) {
         let s = sized::<S>(pairs.s);
         let (m, t_in) = (&pairs.m[..s], &t_i[..s]);
