@@ -376,18 +376,38 @@ fn cooling_rate_sized<const S: usize>(p: &Pairs, th: &Thermal) -> f64 {
 ///
 /// S is quadratic in the n_i at fixed χ and w, so S = ½ Σ_k n_k D_k (Euler): ζ⁽⁰⁾ is read off the
 /// tables, still a sum of non-negative terms (no cancellation as α → 1, exactly 0 at α = 1).
+///
+/// The three tables share one buffer, `[delta (s), rsum (s), q (s × s)]` (one length check per cut).
 #[derive(Debug, Clone)]
 pub struct CoolingTables {
-    delta: Vec<f64>,
-    rsum: Vec<f64>,
-    q: Vec<f64>,
+    buf: Vec<f64>,
     h: [f64; 2],
 }
 
 impl CoolingTables {
     /// Buffers for s species.
     pub fn new(s: usize) -> Self {
-        Self { delta: vec![0.0; s], rsum: vec![0.0; s], q: vec![0.0; s * s], h: [0.0; 2] }
+        Self { buf: vec![0.0; 2 * s + s * s], h: [0.0; 2] }
+    }
+
+    /// D_k.
+    #[inline(always)]
+    fn delta<const S: usize>(&self, s: usize) -> &[f64] {
+        &self.buf[..sized::<S>(s)]
+    }
+
+    /// R_i.
+    #[inline(always)]
+    fn rsum<const S: usize>(&self, s: usize) -> &[f64] {
+        let s = sized::<S>(s);
+        &self.buf[s..2 * s]
+    }
+
+    /// q_ij.
+    #[inline(always)]
+    fn q<const S: usize>(&self, s: usize) -> &[f64] {
+        let s = sized::<S>(s);
+        &self.buf[2 * s..2 * s + s * s]
     }
 
     /// The tables at the pair speeds `w` of the state in `p` (one pass over unordered pairs: c_ij,
@@ -406,7 +426,8 @@ impl CoolingTables {
         let (m, n) = (&p.m[..s], &p.n[..s]);
         let (alpha, mu, chi, sigma_dm1, w) =
             (&p.alpha[..s * s], &p.mu[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s], &w[..s * s]);
-        let (rsum, delta, q) = (&mut self.rsum[..s], &mut self.delta[..s], &mut self.q[..s * s]);
+        let (delta, rest) = self.buf[..2 * s + s * s].split_at_mut(s);
+        let (rsum, q) = rest.split_at_mut(s);
         let (f0, f1) = if FACT { (&f0[..s * s], &f1[..s * s]) } else { (f0, f1) };
         rsum.fill(0.0);
         delta.fill(0.0);
@@ -1206,15 +1227,12 @@ pub struct HcsDerivatives {
     pub dt: Mat,
     /// ∂ζ⁽⁰⁾/∂n_j.
     pub dzeta0: Vec<f64>,
-    /// ∂ζ_k/∂ln T_l at the solution.
-    jt: Mat,
-    /// ∂ζ_i/∂n_k at the solution (without the two-moment form of ∂χ/∂n; with it the right-hand
-    /// sides are formed without this table, see [`reduced_rhs`]).
-    jn: Mat,
-    /// Z_ij = ζ_ij/(n_j χ_ij); with the two-moment form of ∂χ/∂n, Z_ij χ_ij.
-    z: Mat,
-    /// V_a,i = Σ_j n_j Z_ij ∂χ_ij/∂X_a, `[a * s + i]`.
-    v: Vec<f64>,
+    /// The pair tables at the solution in one buffer (one length check per state), in this order:
+    /// Z_ij = ζ_ij/(n_j χ_ij) (with the two-moment form of ∂χ/∂n, Z_ij χ_ij), s × s;
+    /// ∂ζ_k/∂ln T_l, s × s; ∂ζ_i/∂n_k (without the two-moment form of ∂χ/∂n; with it the right-hand
+    /// sides are formed without this table, see [`reduced_rhs`]), s × s;
+    /// V_a,i = Σ_j n_j Z_ij ∂χ_ij/∂X_a, `[a * s + i]`, 2s.
+    work: Vec<f64>,
     /// The right-hand sides of the reduced system ((s − 1) × s, one column per j; for s ≤ 5 the
     /// LU kernels know both sizes at compile time), then its solution v_lj.
     rhs: Mat,
@@ -1228,10 +1246,7 @@ impl HcsDerivatives {
         Self {
             dt: Mat::zeros(s, s),
             dzeta0: vec![0.0; s],
-            jt: Mat::zeros(s, s),
-            jn: Mat::zeros(s, s),
-            z: Mat::zeros(s, s),
-            v: vec![0.0; 2 * s],
+            work: vec![0.0; 3 * s * s + 2 * s],
             rhs: Mat::zeros(m, s),
             lu: Lu::new(m),
         }
@@ -1263,27 +1278,32 @@ impl HcsDerivatives {
         // ∂ζ_k/∂ln T_l and Z_ij in one pass over pairs, then ∂ζ_i/∂n_k and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k
         // (the δ terms D_k from the solver's tables); the part through ∂T_l/∂n_k follows the solve.
         let tables = &th.cooling;
-        self.dzeta0[..s].copy_from_slice(&tables.delta[..s]);
+        let Self { dt, dzeta0, work, rhs, lu } = self;
+        let (z, rest) = work[..3 * s * s + 2 * s].split_at_mut(s * s);
+        let (jt, rest) = rest.split_at_mut(s * s);
+        let (jn, v) = rest.split_at_mut(s * s);
+        let (dzeta0, rhs_v) = (&mut dzeta0[..s], &mut rhs.as_mut_slice()[..(s - 1) * s]);
+        dzeta0.copy_from_slice(tables.delta::<S>(s));
         match p.contact.moment_factors() {
             Some(f) => {
-                solution_tables::<S, true>(p, th, Some(f), self);
+                solution_tables::<S, true>(p, th, Some(f), z, jt, v);
                 let h = tables.h;
                 let (g0, g1) = (&f.weight[0][..s], &f.weight[1][..s]);
                 // ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_a V_a,i w_a,k (`z` holds Z_ik χ_ik), straight into the
                 // right-hand sides; and Σ_ij q_ij ∂χ_ij/∂n_k = Σ_a H_a w_a,k.
-                reduced_rhs::<S, true>(s, r, self.z.as_slice(), (&self.v, g0, g1), self.rhs.as_mut_slice());
-                for (t, (a, b)) in self.dzeta0[..s].iter_mut().zip(g0.iter().zip(g1)) {
+                reduced_rhs::<S, true>(s, r, z, (v, g0, g1), rhs_v);
+                for (t, (a, b)) in dzeta0.iter_mut().zip(g0.iter().zip(g1)) {
                     *t += h[0] * a + h[1] * b;
                 }
             }
             None => {
-                solution_tables::<S, false>(p, th, None, self);
-                density_jacobians::<S>(p, &self.z, &tables.q, &mut self.v, &mut self.jn, &mut self.dzeta0);
-                reduced_rhs::<S, false>(s, r, self.jn.as_slice(), (&[], &[], &[]), self.rhs.as_mut_slice());
+                solution_tables::<S, false>(p, th, None, z, jt, v);
+                density_jacobians::<S>(p, z, tables.q::<S>(s), v, jn, dzeta0);
+                reduced_rhs::<S, false>(s, r, jn, (&[], &[], &[]), rhs_v);
             }
         }
-        self.solve_reduced::<S>(p, th, r)?;
-        cooling_rate_derivatives::<S>(p, zeta0, &self.dt, &tables.rsum, &mut self.dzeta0);
+        Self::solve_reduced::<S>(p, th, r, jt, rhs, lu, dt)?;
+        cooling_rate_derivatives::<S>(p, zeta0, dt, tables.rsum::<S>(s), dzeta0);
         Ok(())
     }
 
@@ -1292,7 +1312,15 @@ impl HcsDerivatives {
     /// is species l = a + [a ≥ r]; its solution v_lj goes straight into row l of `dt`: for s = 2 by
     /// the scalar M = [`Thermal::slope`], for s = 3 by the 2 × 2 [`Lu2`] (the factorisation of
     /// `Lu::factor_2x2` in registers), otherwise by [`Lu`].
-    fn solve_reduced<const S: usize>(&mut self, p: &Pairs, th: &Thermal, r: usize) -> Result<(), Error> {
+    fn solve_reduced<const S: usize>(
+        p: &Pairs,
+        th: &Thermal,
+        r: usize,
+        jt: &[f64],
+        rhs_mat: &mut Mat,
+        lu: &mut Lu,
+        dt: &mut Mat,
+    ) -> Result<(), Error> {
         const SYSTEM: &str = "HCS density derivatives";
         let s = sized::<S>(p.s);
         let m = s - 1;
@@ -1300,9 +1328,9 @@ impl HcsDerivatives {
         let r = r.min(m);
         let row = |a: usize| a + usize::from(a >= r);
         let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
-        let jt = &self.jt.as_slice()[..s * s];
-        let dt = &mut self.dt.as_mut_slice()[..s * s];
-        let rhs = &mut self.rhs.as_mut_slice()[..m * s];
+        let jt = &jt[..s * s];
+        let dt = &mut dt.as_mut_slice()[..s * s];
+        let rhs = &rhs_mat.as_mut_slice()[..m * s];
         if m == 1 {
             // s = 2: M is a scalar (the solver's [`Thermal::slope`]), v_oj = −(∂ζ_o/∂n_j − ∂ζ_r/∂n_j)/M.
             let a = th.slope;
@@ -1324,10 +1352,10 @@ impl HcsDerivatives {
                 }
             }
         } else if m > 2 {
-            reduced_matrix::<S>(s, jt, r, self.lu.matrix().as_mut_slice());
-            self.lu.factor_reduced::<S>(SYSTEM)?;
-            self.lu.substitute_reduced::<S>(&mut self.rhs);
-            let v = &self.rhs.as_slice()[..m * s];
+            reduced_matrix::<S>(s, jt, r, lu.matrix().as_mut_slice());
+            lu.factor_reduced::<S>(SYSTEM)?;
+            lu.substitute_reduced::<S>(rhs_mat);
+            let v = &rhs_mat.as_slice()[..m * s];
             for a in 0..m {
                 dt[row(a) * s..(row(a) + 1) * s].copy_from_slice(&v[a * s..(a + 1) * s]);
             }
@@ -1399,7 +1427,9 @@ fn solution_tables<const S: usize, const FACT: bool>(
     p: &Pairs,
     th: &Thermal,
     f: Option<crate::contact::MomentFactors<'_>>,
-    d: &mut HcsDerivatives,
+    z: &mut [f64],
+    jt: &mut [f64],
+    v: &mut [f64],
 ) {
     let s = sized::<S>(p.s);
     // For s = 2 the Newton matrix is the solver's (Thermal::slope).
@@ -1407,8 +1437,7 @@ fn solution_tables<const S: usize, const FACT: bool>(
     let k = 2.0 * p.c.b / p.c.d;
     let (n, s_i, chi) = (&p.n[..s], &th.s_i[..s], &p.chi[..s * s]);
     let (sigma_dm1, eps, w, t) = (&p.sigma_dm1[..s * s], &p.eps[..s * s], &th.w[..s * s], &th.t[..s * s]);
-    let (z, jt) = (&mut d.z.as_mut_slice()[..s * s], &mut d.jt.as_mut_slice()[..s * s]);
-    let v = &mut d.v[..2 * s];
+    let (z, jt, v) = (&mut z[..s * s], &mut jt[..s * s], &mut v[..2 * s]);
     let (f0, f1): (&[f64], &[f64]) = match f {
         Some(f) if FACT => (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]),
         _ => (&[], &[]),
@@ -1458,10 +1487,10 @@ fn solution_tables<const S: usize, const FACT: bool>(
 /// ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_j n_j Z_ij ∂χ_ij/∂n_k (written so that a zero density n_k is harmless);
 /// and the ∂χ term Σ_ij q_ij ∂χ_ij/∂n_k of ∂ζ⁽⁰⁾/∂n_k (`q` of [`CoolingTables`]), added to
 /// `t`. `nz` is scratch for one row of n_j Z_ij.
-fn density_jacobians<const S: usize>(p: &Pairs, z: &Mat, q: &[f64], nz: &mut [f64], jn: &mut Mat, t: &mut [f64]) {
+fn density_jacobians<const S: usize>(p: &Pairs, z: &[f64], q: &[f64], nz: &mut [f64], jn: &mut [f64], t: &mut [f64]) {
     let s = sized::<S>(p.s);
     let (n, chi, nz, t) = (&p.n[..s], &p.chi[..s * s], &mut nz[..s], &mut t[..s]);
-    let (z, q, jn) = (&z.as_slice()[..s * s], &q[..s * s], &mut jn.as_mut_slice()[..s * s]);
+    let (z, q, jn) = (&z[..s * s], &q[..s * s], &mut jn[..s * s]);
     for i in 0..s {
         let row = i * s..(i + 1) * s;
         let (z_i, q_i, chi_i, jn_i) = (&z[row.clone()], &q[row.clone()], &chi[row.clone()], &mut jn[row]);
