@@ -526,28 +526,16 @@ fn larger(a: f64, b: f64) -> f64 {
 #[derive(Debug, Clone)]
 struct Rates {
     coef: Vec<RateCoef>,
-    /// 2T/m_k, so that σ_k = 2s_k = g_k 2T/m_k.
-    tm: Vec<f64>,
-    /// σ_k (see [`rates_kernel`]).
-    s2: Vec<f64>,
-    /// 1/σ_k.
-    u: Vec<f64>,
-    zeta: Vec<f64>,
-    nu: Vec<f64>,
-    jac: Mat,
+    /// The tables of one evaluation and the solver's iterate in one buffer (one length check per
+    /// solve), each of s entries but the last, in the species order of [`Rates::setup`]:
+    /// 2T/m_k (so that σ_k = 2s_k = g_k 2T/m_k), σ_k (see [`rates_kernel`]), 1/σ_k, ζ_k, ν_k, the
+    /// iterate g_k, the trial point, the Newton step, and the s × s Jacobian (row-major).
+    buf: Vec<f64>,
 }
 
 impl Rates {
     fn new(s: usize) -> Self {
-        Self {
-            coef: vec![RateCoef::default(); s * s],
-            tm: vec![0.0; s],
-            s2: vec![0.0; s],
-            u: vec![0.0; s],
-            zeta: vec![0.0; s],
-            nu: vec![0.0; s],
-            jac: Mat::zeros(s, s),
-        }
+        Self { coef: vec![RateCoef::default(); s * s], buf: vec![0.0; 8 * s + s * s] }
     }
 
     /// The per-state coefficients of the state in `p`, the species in the cyclic order that starts
@@ -556,24 +544,24 @@ impl Rates {
         let s = sized::<S>(p.s);
         rate_coefficients::<S>(p, r, &mut self.coef);
         let m = &p.m[..s];
-        for (a, tm) in self.tm[..s].iter_mut().enumerate() {
+        for (a, tm) in self.buf[..s].iter_mut().enumerate() {
             *tm = 2.0 * p.temperature / m[rotated(s, r, a)];
         }
     }
 
-    /// The buffers cut to s = S (see [`RatesView`]).
+    /// The buffers cut to s = S (see [`RatesView`]), and the iterate, trial point and step.
     #[inline(always)]
-    fn view<const S: usize>(&mut self, s: usize) -> RatesView<'_> {
+    fn view<const S: usize>(&mut self, s: usize) -> (RatesView<'_>, [&mut [f64]; 3]) {
         let s = sized::<S>(s);
-        RatesView {
-            coef: &self.coef[..s * s],
-            tm: &self.tm[..s],
-            s2: &mut self.s2[..s],
-            u: &mut self.u[..s],
-            zeta: &mut self.zeta[..s],
-            nu: &mut self.nu[..s],
-            jac: &mut self.jac.as_mut_slice()[..s * s],
-        }
+        let (tm, rest) = self.buf[..8 * s + s * s].split_at_mut(s);
+        let (s2, rest) = rest.split_at_mut(s);
+        let (u, rest) = rest.split_at_mut(s);
+        let (zeta, rest) = rest.split_at_mut(s);
+        let (nu, rest) = rest.split_at_mut(s);
+        let (g, rest) = rest.split_at_mut(s);
+        let (trial, rest) = rest.split_at_mut(s);
+        let (step, jac) = rest.split_at_mut(s);
+        (RatesView { coef: &self.coef[..s * s], tm, s2, u, zeta, nu, jac }, [g, trial, step])
     }
 }
 
@@ -857,13 +845,9 @@ impl Binary {
 pub struct HcsSolver {
     /// The latest solution.
     pub hcs: Hcs,
-    /// The iterate as ratios g_k = e^{u_k} = T_k/T_r (g_r = 1).
+    /// The iterate as ratios g_k = e^{u_k} = T_k/T_r (g_r = 1); for s > 2 the solver iterates in
+    /// the buffers of [`Rates`] (in its species order) and writes the result back here.
     g: Vec<f64>,
-    /// For s > 2: the iterate in the order of [`Rates::setup`] (g_r first), and the trial point and
-    /// step in that order.
-    iterate: Vec<f64>,
-    step: Vec<f64>,
-    trial: Vec<f64>,
     rates: Rates,
     lu: Lu,
     rhs: Mat,
@@ -879,9 +863,6 @@ impl HcsSolver {
         Self {
             hcs: Hcs::with_species(s),
             g: vec![1.0; s],
-            iterate: vec![1.0; s],
-            step: vec![0.0; s],
-            trial: vec![1.0; s],
             rates: Rates::new(s),
             lu: Lu::new(m),
             rhs: Mat::zeros(m, 1),
@@ -1021,12 +1002,12 @@ impl HcsSolver {
         self.rates.setup::<S>(p, r);
         // The buffers cut to s once; `g` and `trial` are swapped as references, and the iterate is
         // written back into `self.g` (natural order) on exit.
-        let Self { g: g_out, iterate, trial, step, rates, lu, rhs, .. } = self;
-        let (g_out, mut g, mut trial, step) = (&mut g_out[..s], &mut iterate[..s], &mut trial[..s], &mut step[..s]);
+        let Self { g: g_out, rates, lu, rhs, .. } = self;
+        let g_out = &mut g_out[..s];
+        let (mut rates, [mut g, mut trial, step]) = rates.view::<S>(s);
         for (a, g) in g.iter_mut().enumerate() {
             *g = g_out[rotated(s, r, a)];
         }
-        let mut rates = rates.view::<S>(s);
         let mut factors = NewtonFactors { lu2: Lu2::default(), lu, rhs };
         let result = 'solve: {
             let (mut merit, mut res) = rates.eval::<S, true>(s, g);
