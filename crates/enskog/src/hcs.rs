@@ -1343,22 +1343,70 @@ impl HcsDerivatives {
         }
         // a_j = (T − T_j − Σ_{l≠r} n_l T_l v_lj)/Σ_l n_l T_l, then ∂T_l/∂n_j = T_l (a_j + v_lj), and
         // ∂T_r/∂n_j = T_r a_j (s = 1: no equation besides Σ_l n_l T_l = nT).
-        let nt: f64 = n.iter().zip(t_i).map(|(a, b)| a * b).sum();
-        let inv = 1.0 / nt;
-        for j in 0..s {
-            let mut acc = p.temperature - t_i[j];
-            for a in 0..m {
-                let l = row(a);
-                acc -= n[l] * t_i[l] * dt[l * s + j];
-            }
-            let a_j = acc * inv;
-            for a in 0..m {
-                let l = row(a);
-                dt[l * s + j] = t_i[l] * (a_j + dt[l * s + j]);
-            }
-            dt[r * s + j] = t_i[r] * a_j;
+        let inv = 1.0 / n.iter().zip(t_i).map(|(a, b)| a * b).sum::<f64>();
+        if s <= 5 {
+            temperature_derivatives_by_columns(s, r, p.temperature, n, t_i, inv, dt);
+        } else {
+            temperature_derivatives_by_rows(s, r, p.temperature, n, t_i, inv, dt);
         }
         Ok(())
+    }
+}
+
+/// ∂T_l/∂n_j = T_l (a_j + v_lj) and ∂T_r/∂n_j = T_r a_j in the s × s `dt`, whose rows l ≠ r hold
+/// v_lj, with a_j = (T − T_j − Σ_{l≠r} n_l T_l v_lj)·`inv` (`inv` = 1/Σ_l n_l T_l; see
+/// [`HcsDerivatives::solve_reduced`]); one column j at a time, the sums in registers (for small s,
+/// where the loops unroll; the row form [`temperature_derivatives_by_rows`] measured +50 at s = 2, +80
+/// at s = 3, +150 at s = 5, and −1.6k at s = 10).
+#[inline(always)]
+fn temperature_derivatives_by_columns(s: usize, r: usize, t: f64, n: &[f64], t_i: &[f64], inv: f64, dt: &mut [f64]) {
+    let row = |a: usize| a + usize::from(a >= r);
+    for j in 0..s {
+        let mut acc = t - t_i[j];
+        for a in 0..s - 1 {
+            let l = row(a);
+            acc -= n[l] * t_i[l] * dt[l * s + j];
+        }
+        let a_j = acc * inv;
+        for a in 0..s - 1 {
+            let l = row(a);
+            dt[l * s + j] = t_i[l] * (a_j + dt[l * s + j]);
+        }
+        dt[r * s + j] = t_i[r] * a_j;
+    }
+}
+
+/// [`temperature_derivatives_by_columns`] row by row (contiguous rows, vectorised; for larger s):
+/// row r of `dt` accumulates T − T_j − Σ_{l≠r} n_l T_l v_lj (l in increasing order, as the column
+/// form), which becomes a_j.
+#[inline(always)]
+fn temperature_derivatives_by_rows(s: usize, r: usize, t: f64, n: &[f64], t_i: &[f64], inv: f64, dt: &mut [f64]) {
+    let (before, rest) = dt.split_at_mut(r * s);
+    let (a_row, after) = rest.split_at_mut(s);
+    for (x, t_j) in a_row.iter_mut().zip(t_i) {
+        *x = t - t_j;
+    }
+    for (l, dt_l) in
+        before.chunks_exact(s).enumerate().chain(after.chunks_exact(s).enumerate().map(|(b, x)| (b + r + 1, x)))
+    {
+        let c = n[l] * t_i[l];
+        for (x, y) in a_row.iter_mut().zip(dt_l) {
+            *x -= c * y;
+        }
+    }
+    for x in a_row.iter_mut() {
+        *x *= inv;
+    }
+    for (l, dt_l) in
+        before.chunks_exact_mut(s).enumerate().chain(after.chunks_exact_mut(s).enumerate().map(|(b, x)| (b + r + 1, x)))
+    {
+        let t_l = t_i[l];
+        for (x, a) in dt_l.iter_mut().zip(a_row.iter()) {
+            *x = t_l * (a + *x);
+        }
+    }
+    for x in a_row.iter_mut() {
+        *x *= t_i[r];
     }
 }
 
