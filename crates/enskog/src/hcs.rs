@@ -452,9 +452,10 @@ impl CoolingTables {
                     delta[j] += cw3 * chi2 * ni;
                 }
                 if FACT {
-                    let half = if j == i { 0.5 } else { 1.0 };
-                    h[0] += half * qij * (f0[ij] + f0[ji]);
-                    h[1] += half * qij * (f1[ij] + f1[ji]);
+                    // Both orders of the pair, the diagonal once: q_ii F_a,ii (= ½ q_ii (F_a,ii + F_a,ii)).
+                    let (a0, a1) = if j == i { (f0[ij], f1[ij]) } else { (f0[ij] + f0[ji], f1[ij] + f1[ji]) };
+                    h[0] += qij * a0;
+                    h[1] += qij * a1;
                 } else {
                     q[ij] = qij;
                     q[ji] = qij;
