@@ -382,12 +382,15 @@ fn cooling_rate_sized<const S: usize>(p: &Pairs, th: &Thermal) -> f64 {
 pub struct CoolingTables {
     buf: Vec<f64>,
     h: [f64; 2],
+    /// n = Σ_i n_i and the prefactor B/(2d nT) of ζ⁽⁰⁾, for its density derivatives.
+    n_total: f64,
+    pre: f64,
 }
 
 impl CoolingTables {
     /// Buffers for s species.
     pub fn new(s: usize) -> Self {
-        Self { buf: vec![0.0; 2 * s + s * s], h: [0.0; 2] }
+        Self { buf: vec![0.0; 2 * s + s * s], h: [0.0; 2], n_total: 0.0, pre: 0.0 }
     }
 
     /// D_k.
@@ -468,7 +471,9 @@ impl CoolingTables {
             rsum[i] /= m[i];
             sum += n[i] * delta[i];
         }
-        p.c.b / (2.0 * p.c.d * n.iter().sum::<f64>() * p.temperature) * (0.5 * sum)
+        self.n_total = n.iter().sum::<f64>();
+        self.pre = p.c.b / (2.0 * p.c.d * self.n_total * p.temperature);
+        self.pre * (0.5 * sum)
     }
 }
 
@@ -1299,7 +1304,7 @@ impl HcsDerivatives {
             }
         }
         Self::solve_reduced::<S>(p, th, r, jt, rhs, lu, dt)?;
-        cooling_rate_derivatives::<S>(p, zeta0, dt, tables.rsum::<S>(s), dzeta0);
+        cooling_rate_derivatives::<S>(s, (tables.pre, tables.n_total), zeta0, dt, tables.rsum::<S>(s), dzeta0);
         Ok(())
     }
 
@@ -1559,12 +1564,18 @@ fn density_jacobians<const S: usize>(p: &Pairs, z: &[f64], q: &[f64], nz: &mut [
 /// the ∂χ pass: the δ_ik n_j and n_i δ_jk terms and Σ_ij q_ij ∂χ_ij/∂n_k, q_ij = c_ij w_ij³ n_i n_j),
 /// plus ∂w_ij³/∂n_k = 3w_ij(∂T_i/∂n_k/m_i + ∂T_j/∂n_k/m_j), which sums to Σ_i R_i ∂T_i/∂n_k with
 /// R_i = Σ_j (b_ij + b_ji)/m_i, b_ij = 3 c_ij χ_ij n_i n_j w_ij (`rsum`); then −ζ⁽⁰⁾/n from the prefactor.
-/// The row and column sums keep the temperature part O(s²).
-fn cooling_rate_derivatives<const S: usize>(p: &Pairs, zeta0: f64, dt: &Mat, rsum: &[f64], t: &mut [f64]) {
-    let s = sized::<S>(p.s);
-    let (n, dt, rsum, t) = (&p.n[..s], &dt.as_slice()[..s * s], &rsum[..s], &mut t[..s]);
-    let n_total: f64 = n.iter().sum();
-    let pre = p.c.b / (2.0 * p.c.d * n_total * p.temperature);
+/// The row and column sums keep the temperature part O(s²). `(pre, n_total)` are B/(2d nT) and n, as
+/// [`CoolingTables::update`] computed them.
+fn cooling_rate_derivatives<const S: usize>(
+    s: usize,
+    (pre, n_total): (f64, f64),
+    zeta0: f64,
+    dt: &Mat,
+    rsum: &[f64],
+    t: &mut [f64],
+) {
+    let s = sized::<S>(s);
+    let (dt, rsum, t) = (&dt.as_slice()[..s * s], &rsum[..s], &mut t[..s]);
     for i in 0..s {
         let dt_i = &dt[i * s..(i + 1) * s];
         for k in 0..s {
