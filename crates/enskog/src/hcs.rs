@@ -1037,7 +1037,8 @@ impl HcsSolver {
                 }
                 factored = true;
                 it += 1;
-                let big = step.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                // max_k |δ_k| (δ_0 = 0; the step is finite, see `direction`, so `larger` is `f64::max`).
+                let big = step[1..].iter().fold(0.0f64, |m, x| larger(x.abs(), m));
                 let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
                 let tries = if reuse { 1 } else { 40 };
                 let mut accepted = false;
