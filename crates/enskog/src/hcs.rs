@@ -1336,7 +1336,9 @@ impl HcsDerivatives {
         if m == 1 {
             // s = 2: M is a scalar (the solver's [`Thermal::slope`]), v_oj = −(∂ζ_o/∂n_j − ∂ζ_r/∂n_j)/M.
             let a = th.slope;
-            if a == 0.0 || !a.is_finite() {
+            // Singular unless non-zero and finite (a − a = 0 exactly when a is finite).
+            #[allow(clippy::eq_op)]
+            if !(a != 0.0 && a - a == 0.0) {
                 return Err(Error::Singular { system: SYSTEM });
             }
             let inv = 1.0 / a;
