@@ -160,26 +160,38 @@ impl RateCoef {
     }
 }
 
-/// [`RateCoef`] of every ordered pair (row-major), once per state; for the unordered kernel
-/// ([`unordered`]) the self pairs with t_ii = 1 folded in ([`RateCoef::with_unit_t`]; the row kernel
-/// evaluates them as any pair, where the fold measured slower).
+/// [`RateCoef`] of every ordered pair (row-major), once per state, with the species taken in the
+/// cyclic order that starts at species `r`: position a holds species (r + a) mod s (`r` = 0: the
+/// natural order). The solver for s > 2 puts its reference species first this way, so that every
+/// index of the reduced equations (k ≠ r) is known at compile time ([`HcsSolver::newton_general`]).
+/// For the unordered kernel ([`unordered`]) the self pairs with t_ii = 1 folded in
+/// ([`RateCoef::with_unit_t`]; the row kernel evaluates them as any pair, where the fold measured slower).
 #[inline(always)]
-fn rate_coefficients<const S: usize>(p: &Pairs, coef: &mut [RateCoef]) {
+fn rate_coefficients<const S: usize>(p: &Pairs, r: usize, coef: &mut [RateCoef]) {
     let s = sized::<S>(p.s);
     let k = 2.0 * p.c.b / p.c.d;
     // Every table cut to s² once, so that the rows below need no length checks of their own.
     let (n, coef) = (&p.n[..s], &mut coef[..s * s]);
     let (chi, sigma_dm1, eps) = (&p.chi[..s * s], &p.sigma_dm1[..s * s], &p.eps[..s * s]);
-    for i in 0..s {
+    for a in 0..s {
+        let i = rotated(s, r, a);
         let range = i * s..(i + 1) * s;
-        let (chi, sigma_dm1, eps) = (&chi[range.clone()], &sigma_dm1[range.clone()], &eps[range.clone()]);
-        for (j, c) in coef[range].iter_mut().enumerate() {
+        let (chi, sigma_dm1, eps) = (&chi[range.clone()], &sigma_dm1[range.clone()], &eps[range]);
+        for (b, c) in coef[a * s..(a + 1) * s].iter_mut().enumerate() {
+            let j = rotated(s, r, b);
             *c = RateCoef::new(k, sigma_dm1[j], n[j] * chi[j], eps[j]);
         }
         if unordered::<S>(s) {
-            coef[i * s + i] = coef[i * s + i].with_unit_t();
+            coef[a * s + a] = coef[a * s + a].with_unit_t();
         }
     }
+}
+
+/// The species at position a of the cyclic order that starts at `r` (< s): (r + a) mod s.
+#[inline(always)]
+fn rotated(s: usize, r: usize, a: usize) -> usize {
+    let i = r + a;
+    if i >= s { i - s } else { i }
 }
 
 /// Whether [`rates_kernel`] runs over unordered pairs (s ≤ 3) rather than rows.
@@ -316,7 +328,7 @@ pub fn partial_cooling_rates(p: &Pairs, t_i: &[f64], zeta: &mut [f64], nu: &mut 
     let u: Vec<f64> = s2.iter().map(|x| 1.0 / x).collect();
     let mut coef = vec![RateCoef::default(); p.s * p.s];
     crate::with_size!(p.s, S => {
-        rate_coefficients::<S>(p, &mut coef);
+        rate_coefficients::<S>(p, 0, &mut coef);
         rates_kernel::<S, false>(p.s, &coef, &s2, &u, zeta, nu, &mut [])
     });
 }
@@ -364,18 +376,41 @@ fn cooling_rate_sized<const S: usize>(p: &Pairs, th: &Thermal) -> f64 {
 ///
 /// S is quadratic in the n_i at fixed χ and w, so S = ½ Σ_k n_k D_k (Euler): ζ⁽⁰⁾ is read off the
 /// tables, still a sum of non-negative terms (no cancellation as α → 1, exactly 0 at α = 1).
+///
+/// The three tables share one buffer, `[delta (s), rsum (s), q (s × s)]` (one length check per cut).
 #[derive(Debug, Clone)]
 pub struct CoolingTables {
-    delta: Vec<f64>,
-    rsum: Vec<f64>,
-    q: Vec<f64>,
+    buf: Vec<f64>,
     h: [f64; 2],
+    /// n = Σ_i n_i and the prefactor B/(2d nT) of ζ⁽⁰⁾, for its density derivatives.
+    n_total: f64,
+    pre: f64,
 }
 
 impl CoolingTables {
     /// Buffers for s species.
     pub fn new(s: usize) -> Self {
-        Self { delta: vec![0.0; s], rsum: vec![0.0; s], q: vec![0.0; s * s], h: [0.0; 2] }
+        Self { buf: vec![0.0; 2 * s + s * s], h: [0.0; 2], n_total: 0.0, pre: 0.0 }
+    }
+
+    /// D_k.
+    #[inline(always)]
+    fn delta<const S: usize>(&self, s: usize) -> &[f64] {
+        &self.buf[..sized::<S>(s)]
+    }
+
+    /// R_i.
+    #[inline(always)]
+    fn rsum<const S: usize>(&self, s: usize) -> &[f64] {
+        let s = sized::<S>(s);
+        &self.buf[s..2 * s]
+    }
+
+    /// q_ij.
+    #[inline(always)]
+    fn q<const S: usize>(&self, s: usize) -> &[f64] {
+        let s = sized::<S>(s);
+        &self.buf[2 * s..2 * s + s * s]
     }
 
     /// The tables at the pair speeds `w` of the state in `p` (one pass over unordered pairs: c_ij,
@@ -394,7 +429,8 @@ impl CoolingTables {
         let (m, n) = (&p.m[..s], &p.n[..s]);
         let (alpha, mu, chi, sigma_dm1, w) =
             (&p.alpha[..s * s], &p.mu[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s], &w[..s * s]);
-        let (rsum, delta, q) = (&mut self.rsum[..s], &mut self.delta[..s], &mut self.q[..s * s]);
+        let (delta, rest) = self.buf[..2 * s + s * s].split_at_mut(s);
+        let (rsum, q) = rest.split_at_mut(s);
         let (f0, f1) = if FACT { (&f0[..s * s], &f1[..s * s]) } else { (f0, f1) };
         rsum.fill(0.0);
         delta.fill(0.0);
@@ -419,9 +455,10 @@ impl CoolingTables {
                     delta[j] += cw3 * chi2 * ni;
                 }
                 if FACT {
-                    let half = if j == i { 0.5 } else { 1.0 };
-                    h[0] += half * qij * (f0[ij] + f0[ji]);
-                    h[1] += half * qij * (f1[ij] + f1[ji]);
+                    // Both orders of the pair, the diagonal once: q_ii F_a,ii (= ½ q_ii (F_a,ii + F_a,ii)).
+                    let (a0, a1) = if j == i { (f0[ij], f1[ij]) } else { (f0[ij] + f0[ji], f1[ij] + f1[ji]) };
+                    h[0] += qij * a0;
+                    h[1] += qij * a1;
                 } else {
                     q[ij] = qij;
                     q[ji] = qij;
@@ -434,7 +471,9 @@ impl CoolingTables {
             rsum[i] /= m[i];
             sum += n[i] * delta[i];
         }
-        p.c.b / (2.0 * p.c.d * n.iter().sum::<f64>() * p.temperature) * (0.5 * sum)
+        self.n_total = n.iter().sum::<f64>();
+        self.pre = p.c.b / (2.0 * p.c.d * self.n_total * p.temperature);
+        self.pre * (0.5 * sum)
     }
 }
 
@@ -493,52 +532,42 @@ fn larger(a: f64, b: f64) -> f64 {
 #[derive(Debug, Clone)]
 struct Rates {
     coef: Vec<RateCoef>,
-    /// 2T/m_k, so that σ_k = 2s_k = g_k 2T/m_k.
-    tm: Vec<f64>,
-    /// σ_k (see [`rates_kernel`]).
-    s2: Vec<f64>,
-    /// 1/σ_k.
-    u: Vec<f64>,
-    zeta: Vec<f64>,
-    nu: Vec<f64>,
-    jac: Mat,
+    /// The tables of one evaluation and the solver's iterate in one buffer (one length check per
+    /// solve), each of s entries but the last, in the species order of [`Rates::setup`]:
+    /// 2T/m_k (so that σ_k = 2s_k = g_k 2T/m_k), σ_k (see [`rates_kernel`]), 1/σ_k, ζ_k, ν_k, the
+    /// iterate g_k, the trial point, the Newton step, and the s × s Jacobian (row-major).
+    buf: Vec<f64>,
 }
 
 impl Rates {
     fn new(s: usize) -> Self {
-        Self {
-            coef: vec![RateCoef::default(); s * s],
-            tm: vec![0.0; s],
-            s2: vec![0.0; s],
-            u: vec![0.0; s],
-            zeta: vec![0.0; s],
-            nu: vec![0.0; s],
-            jac: Mat::zeros(s, s),
-        }
+        Self { coef: vec![RateCoef::default(); s * s], buf: vec![0.0; 8 * s + s * s] }
     }
 
-    /// The per-state coefficients of the state in `p`.
-    fn setup<const S: usize>(&mut self, p: &Pairs) {
+    /// The per-state coefficients of the state in `p`, the species in the cyclic order that starts
+    /// at the reference species `r` (position a: species (r + a) mod s, see [`rate_coefficients`]).
+    fn setup<const S: usize>(&mut self, p: &Pairs, r: usize) {
         let s = sized::<S>(p.s);
-        rate_coefficients::<S>(p, &mut self.coef);
-        for (tm, m) in self.tm[..s].iter_mut().zip(&p.m[..s]) {
-            *tm = 2.0 * p.temperature / m;
+        rate_coefficients::<S>(p, r, &mut self.coef);
+        let m = &p.m[..s];
+        for (a, tm) in self.buf[..s].iter_mut().enumerate() {
+            *tm = 2.0 * p.temperature / m[rotated(s, r, a)];
         }
     }
 
-    /// The buffers cut to s = S (see [`RatesView`]).
+    /// The buffers cut to s = S (see [`RatesView`]), and the iterate, trial point and step.
     #[inline(always)]
-    fn view<const S: usize>(&mut self, s: usize) -> RatesView<'_> {
+    fn view<const S: usize>(&mut self, s: usize) -> (RatesView<'_>, [&mut [f64]; 3]) {
         let s = sized::<S>(s);
-        RatesView {
-            coef: &self.coef[..s * s],
-            tm: &self.tm[..s],
-            s2: &mut self.s2[..s],
-            u: &mut self.u[..s],
-            zeta: &mut self.zeta[..s],
-            nu: &mut self.nu[..s],
-            jac: &mut self.jac.as_mut_slice()[..s * s],
-        }
+        let (tm, rest) = self.buf[..8 * s + s * s].split_at_mut(s);
+        let (s2, rest) = rest.split_at_mut(s);
+        let (u, rest) = rest.split_at_mut(s);
+        let (zeta, rest) = rest.split_at_mut(s);
+        let (nu, rest) = rest.split_at_mut(s);
+        let (g, rest) = rest.split_at_mut(s);
+        let (trial, rest) = rest.split_at_mut(s);
+        let (step, jac) = rest.split_at_mut(s);
+        (RatesView { coef: &self.coef[..s * s], tm, s2, u, zeta, nu, jac }, [g, trial, step])
     }
 }
 
@@ -555,10 +584,11 @@ struct RatesView<'a> {
 }
 
 impl RatesView<'_> {
-    /// Evaluates at ratios g (T_i = T g_i), the Jacobian with `JAC`; returns (Σ_k f_k², max_k |f_k|)
-    /// with the scaled residuals f_k = (ζ_k − ζ_r)/max(ν_k, ν_r), k ≠ r.
+    /// Evaluates at ratios g (T_i = T g_i, in the order of [`Rates::setup`], the reference species r
+    /// at position 0), the Jacobian with `JAC`; returns (Σ_k f_k², max_k |f_k|) with the scaled
+    /// residuals f_k = (ζ_k − ζ_r)/max(ν_k, ν_r), k ≠ r (positions 1 … s − 1).
     #[inline(always)]
-    fn eval<const S: usize, const JAC: bool>(&mut self, s: usize, r: usize, g: &[f64]) -> (f64, f64) {
+    fn eval<const S: usize, const JAC: bool>(&mut self, s: usize, g: &[f64]) -> (f64, f64) {
         let s = sized::<S>(s);
         let (g, tm, s2, u) = (&g[..s], &self.tm[..s], &mut self.s2[..s], &mut self.u[..s]);
         for k in 0..s {
@@ -568,12 +598,10 @@ impl RatesView<'_> {
         rates_kernel::<S, JAC>(s, self.coef, s2, u, self.zeta, self.nu, self.jac);
         let (zeta, nu) = (&self.zeta[..s], &self.nu[..s]);
         let (mut sq, mut mx) = (0.0, 0.0f64);
-        for k in 0..s {
-            if k != r {
-                let f = (zeta[k] - zeta[r]) / larger(nu[k], nu[r]);
-                sq += f * f;
-                mx = larger(f.abs(), mx);
-            }
+        for k in 1..s {
+            let f = (zeta[k] - zeta[0]) / larger(nu[k], nu[0]);
+            sq += f * f;
+            mx = larger(f.abs(), mx);
         }
         if sq.is_finite() { (sq, mx) } else { (f64::INFINITY, f64::INFINITY) }
     }
@@ -587,44 +615,101 @@ fn finite(values: &[f64]) -> bool {
     values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
 }
 
-/// Newton direction from the last evaluation in `rates` into `step` (u_r fixed at 0), for s > 2; false
-/// if singular. The s − 1 equations are ζ_k − ζ_r = 0 (k ≠ r) in the unknowns u_l (l ≠ r). With
-/// `refactor` false, the factorisation of the previous call is reused (a simplified-Newton step,
-/// for the polishing step only: there the previous Jacobian is within the last step size of the
-/// current one, so the step still reaches round-off).
+/// The reduced 2 × 2 Newton matrix of s = 3 factorised in registers: the elimination of
+/// `Lu::factor_2x2` (pivot on the larger of |a_00|, |a_10|, l = a_10/a_00, u_11 = a_11 − l a_01, and
+/// singular unless u_00, u_11 are non-zero and u_00, u_01, l, u_11 finite) with the reciprocals
+/// 1/u_00, 1/u_11 of its substitution taken once per factorisation (the same values).
+#[derive(Debug, Clone, Copy, Default)]
+struct Lu2 {
+    swap: bool,
+    u01: f64,
+    l: f64,
+    inv00: f64,
+    inv11: f64,
+}
+
+impl Lu2 {
+    /// The factors of the row-major `a`, or None if singular.
+    #[inline(always)]
+    fn factor(a: [f64; 4]) -> Option<Self> {
+        let swap = a[2].abs() > a[0].abs();
+        let [u00, u01, a10, a11] = if swap { [a[2], a[3], a[0], a[1]] } else { a };
+        let l = a10 / u00;
+        let u11 = a11 - l * u01;
+        let regular = u00 != 0.0 && u11 != 0.0 && finite(&[u00, u01, l, u11]);
+        regular.then(|| Self { swap, u01, l, inv00: 1.0 / u00, inv11: 1.0 / u11 })
+    }
+
+    /// x with A x = b: the rows swapped as in the factorisation, x_1 = (b_1 − l b_0)/u_11,
+    /// x_0 = (b_0 − u_01 x_1)/u_00 (by the reciprocals), as `Lu::solve_2x2`.
+    #[inline(always)]
+    fn solve(&self, b: [f64; 2]) -> [f64; 2] {
+        let [b0, b1] = if self.swap { [b[1], b[0]] } else { b };
+        let x1 = (b1 - self.l * b0) * self.inv11;
+        [(b0 - self.u01 * x1) * self.inv00, x1]
+    }
+}
+
+/// The factorisation a Newton direction reuses (see [`direction`]): for s = 3 the 2 × 2 [`Lu2`] in
+/// registers, otherwise the (s − 1) × (s − 1) [`Lu`] with its right-hand side.
+struct NewtonFactors<'a> {
+    lu2: Lu2,
+    lu: &'a mut Lu,
+    rhs: &'a mut Mat,
+}
+
+/// Newton direction from the last evaluation in `rates` into `step`, for s > 2 (the species in the
+/// order of [`Rates::setup`], the reference r at position 0, whose u_r = 0 is fixed: step_0 = 0);
+/// false if singular. The s − 1 equations are ζ_k − ζ_r = 0 (k = 1 … s − 1) in the unknowns u_l
+/// (l = 1 … s − 1), with the reduced matrix of [`reduced_matrix`] (r = 0) and the right-hand sides
+/// ζ_r − ζ_k. With `refactor` false, the factorisation of the previous call is reused (a
+/// simplified-Newton step, for the polishing and chord steps only: there the previous Jacobian is
+/// within the last step size of the current one, so the step still reaches round-off). Either
+/// route checks the step for finiteness as `Lu::solve_reduced` does.
 #[inline(always)]
 fn direction<const S: usize>(
     rates: &RatesView<'_>,
-    lu: &mut Lu,
-    rhs: &mut Mat,
+    f: &mut NewtonFactors<'_>,
     step: &mut [f64],
-    r: usize,
     refactor: bool,
 ) -> bool {
     let s = sized::<S>(step.len());
     let m = s - 1;
-    let idx = |a: usize| if a < r { a } else { a + 1 };
-    let (jac, zeta) = (&rates.jac[..s * s], &rates.zeta[..s]);
-    let b = &mut rhs.as_mut_slice()[..m];
-    for (a, k) in (0..m).map(idx).enumerate() {
-        b[a] = zeta[r] - zeta[k];
+    let (jac, zeta, step) = (&rates.jac[..s * s], &rates.zeta[..s], &mut step[..s]);
+    step[0] = 0.0;
+    if m == 2 {
+        if refactor {
+            let mut a = [0.0; 4];
+            reduced_matrix::<S>(s, jac, 0, &mut a);
+            match Lu2::factor(a) {
+                Some(lu2) => f.lu2 = lu2,
+                None => return false,
+            }
+        }
+        let x = f.lu2.solve(std::array::from_fn(|a| zeta[0] - zeta[a + 1]));
+        if !finite(&x) {
+            return false;
+        }
+        step[1..].copy_from_slice(&x);
+        return true;
+    }
+    let b = &mut f.rhs.as_mut_slice()[..m];
+    for (a, b) in b.iter_mut().enumerate() {
+        *b = zeta[0] - zeta[a + 1];
     }
     if refactor {
-        reduced_matrix::<S>(s, jac, r, lu.matrix().as_mut_slice());
-        if lu.factor_reduced::<S>("HCS Newton").is_err() {
+        reduced_matrix::<S>(s, jac, 0, f.lu.matrix().as_mut_slice());
+        if f.lu.factor_reduced::<S>("HCS Newton").is_err() {
             return false;
         }
     }
     // The checked solve of `Lu::solve_reduced`, its finiteness check inline on the m values.
-    lu.substitute_reduced::<S>(rhs);
-    let (step, x) = (&mut step[..s], &rhs.as_slice()[..m]);
+    f.lu.substitute_reduced::<S>(f.rhs);
+    let x = &f.rhs.as_slice()[..m];
     if !finite(x) {
         return false;
     }
-    step[r] = 0.0;
-    for (a, &x) in x.iter().enumerate() {
-        step[idx(a)] = x;
-    }
+    step[1..].copy_from_slice(x);
     true
 }
 
@@ -766,10 +851,9 @@ impl Binary {
 pub struct HcsSolver {
     /// The latest solution.
     pub hcs: Hcs,
-    /// The iterate as ratios g_k = e^{u_k} = T_k/T_r (g_r = 1).
+    /// The iterate as ratios g_k = e^{u_k} = T_k/T_r (g_r = 1); for s > 2 the solver iterates in
+    /// the buffers of [`Rates`] (in its species order) and writes the result back here.
     g: Vec<f64>,
-    step: Vec<f64>,
-    trial: Vec<f64>,
     rates: Rates,
     lu: Lu,
     rhs: Mat,
@@ -785,8 +869,6 @@ impl HcsSolver {
         Self {
             hcs: Hcs::with_species(s),
             g: vec![1.0; s],
-            step: vec![0.0; s],
-            trial: vec![1.0; s],
             rates: Rates::new(s),
             lu: Lu::new(m),
             rhs: Mat::zeros(m, 1),
@@ -817,7 +899,7 @@ impl HcsSolver {
         let s = sized::<S>(p.s);
         self.g[..s].fill(1.0);
         let mut report = SolverReport { method: SolverMethod::Exact, iterations: 0, residual: 0.0, converged: true };
-        let r = p.most_abundant();
+        let r = most_abundant::<S>(p);
         th.reference = r;
         if s > 1 && !p.is_elastic() {
             if let Some(w) = warm_start.filter(|w| w.len() == s && w.iter().all(|x| x.is_finite() && *x > 0.0)) {
@@ -921,15 +1003,20 @@ impl HcsSolver {
     fn newton_general<const S: usize>(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
         let s = sized::<S>(p.s);
         let tol = opts.tolerance;
-        self.rates.setup::<S>(p);
+        // The species in the cyclic order from r (position a: species (r + a) mod s), so that r is
+        // at position 0 and every index of the reduced equations is known at compile time.
+        self.rates.setup::<S>(p, r);
         // The buffers cut to s once; `g` and `trial` are swapped as references, and the iterate is
-        // moved back into `self.g` on exit if it ends in the other buffer.
-        let Self { g, trial, step, rates, lu, rhs, .. } = self;
-        let (mut g, mut trial, step) = (&mut g[..s], &mut trial[..s], &mut step[..s]);
-        let mut rates = rates.view::<S>(s);
-        let mut flipped = false;
+        // written back into `self.g` (natural order) on exit.
+        let Self { g: g_out, rates, lu, rhs, .. } = self;
+        let g_out = &mut g_out[..s];
+        let (mut rates, [mut g, mut trial, step]) = rates.view::<S>(s);
+        for (a, g) in g.iter_mut().enumerate() {
+            *g = g_out[rotated(s, r, a)];
+        }
+        let mut factors = NewtonFactors { lu2: Lu2::default(), lu, rhs };
         let result = 'solve: {
-            let (mut merit, mut res) = rates.eval::<S, true>(s, r, g);
+            let (mut merit, mut res) = rates.eval::<S, true>(s, g);
             // Whether `rates.jac` is at `g`; c of the last full Newton step (NaN: unknown).
             let (mut jac_at_g, mut contraction) = (true, f64::NAN);
             let (mut polish, mut settled, mut factored, mut chord) = (false, false, false, false);
@@ -942,33 +1029,34 @@ impl HcsSolver {
                 // The polishing and chord steps reuse the last factorisation (see `direction`).
                 let reuse = factored && (converged || chord);
                 if !reuse && !jac_at_g {
-                    rates.eval::<S, true>(s, r, g);
+                    rates.eval::<S, true>(s, g);
                     jac_at_g = true;
                 }
-                if !direction::<S>(&rates, lu, rhs, step, r, !reuse) {
+                if !direction::<S>(&rates, &mut factors, step, !reuse) {
                     break 'solve (converged, it, res);
                 }
                 factored = true;
                 it += 1;
-                let big = step.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                // max_k |δ_k| (δ_0 = 0; the step is finite, see `direction`, so `larger` is `f64::max`).
+                let big = step[1..].iter().fold(0.0f64, |m, x| larger(x.abs(), m));
                 let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
                 let tries = if reuse { 1 } else { 40 };
                 let mut accepted = false;
                 for _ in 0..tries {
-                    for k in 0..s {
-                        // u_k + λ δ_k (δ_r = 0: g_r is unchanged, as e^0 = 1 exactly)
-                        trial[k] = if k == r { g[k] } else { g[k] * exp_step::<false>(lambda * step[k]) };
+                    // u_k + λ δ_k (δ_r = 0: g_r is unchanged, as e^0 = 1 exactly)
+                    trial[0] = g[0];
+                    for k in 1..s {
+                        trial[k] = g[k] * exp_step::<false>(lambda * step[k]);
                     }
                     let c_res = contraction * res;
                     let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
                     let with_jac = !converged && !reuse && !next_chord;
                     let (m_new, r_new) =
-                        if with_jac { rates.eval::<S, true>(s, r, trial) } else { rates.eval::<S, false>(s, r, trial) };
+                        if with_jac { rates.eval::<S, true>(s, trial) } else { rates.eval::<S, false>(s, trial) };
                     jac_at_g = false;
                     let armijo = m_new <= (1.0 - 1e-4 * lambda) * merit;
                     if armijo || (converged && m_new < merit) {
                         std::mem::swap(&mut g, &mut trial);
-                        flipped = !flipped;
                         if !reuse && lambda == 1.0 {
                             contraction = r_new / (res * res);
                         }
@@ -991,8 +1079,8 @@ impl HcsSolver {
             }
             (res <= tol, opts.max_iterations, res)
         };
-        if flipped {
-            std::mem::swap(&mut self.g, &mut self.trial);
+        for (a, g) in g.iter().enumerate() {
+            g_out[rotated(s, r, a)] = *g;
         }
         result
     }
@@ -1111,6 +1199,20 @@ impl HcsSolver {
     }
 }
 
+/// The reference species r of the HCS equations: [`Pairs::most_abundant`] (the first of largest
+/// n_i) over the s = S densities cut once, so that the comparisons unroll.
+#[inline(always)]
+fn most_abundant<const S: usize>(p: &Pairs) -> usize {
+    let n = &p.n[..sized::<S>(p.s)];
+    let (mut r, mut best) = (0, n[0]);
+    for (i, &x) in n.iter().enumerate().skip(1) {
+        if x > best {
+            (r, best) = (i, x);
+        }
+    }
+    r
+}
+
 /// Solves the HCS of a state (allocating convenience form of [`HcsSolver`]).
 pub fn solve(p: &Pairs, opts: &SolverOptions, warm_start: Option<&[f64]>) -> Result<Hcs, Error> {
     let mut solver = HcsSolver::new(p.s);
@@ -1127,15 +1229,12 @@ pub struct HcsDerivatives {
     pub dt: Mat,
     /// ∂ζ⁽⁰⁾/∂n_j.
     pub dzeta0: Vec<f64>,
-    /// ∂ζ_k/∂ln T_l at the solution.
-    jt: Mat,
-    /// ∂ζ_i/∂n_k at the solution (without the two-moment form of ∂χ/∂n; with it the right-hand
-    /// sides are formed without this table, see [`reduced_rhs`]).
-    jn: Mat,
-    /// Z_ij = ζ_ij/(n_j χ_ij); with the two-moment form of ∂χ/∂n, Z_ij χ_ij.
-    z: Mat,
-    /// V_a,i = Σ_j n_j Z_ij ∂χ_ij/∂X_a, `[a * s + i]`.
-    v: Vec<f64>,
+    /// The pair tables at the solution in one buffer (one length check per state), in this order:
+    /// Z_ij = ζ_ij/(n_j χ_ij) (with the two-moment form of ∂χ/∂n, Z_ij χ_ij), s × s;
+    /// ∂ζ_k/∂ln T_l, s × s; ∂ζ_i/∂n_k (without the two-moment form of ∂χ/∂n; with it the right-hand
+    /// sides are formed without this table, see [`reduced_rhs`]), s × s;
+    /// V_a,i = Σ_j n_j Z_ij ∂χ_ij/∂X_a, `[a * s + i]`, 2s.
+    work: Vec<f64>,
     /// The right-hand sides of the reduced system ((s − 1) × s, one column per j; for s ≤ 5 the
     /// LU kernels know both sizes at compile time), then its solution v_lj.
     rhs: Mat,
@@ -1149,10 +1248,7 @@ impl HcsDerivatives {
         Self {
             dt: Mat::zeros(s, s),
             dzeta0: vec![0.0; s],
-            jt: Mat::zeros(s, s),
-            jn: Mat::zeros(s, s),
-            z: Mat::zeros(s, s),
-            v: vec![0.0; 2 * s],
+            work: vec![0.0; 3 * s * s + 2 * s],
             rhs: Mat::zeros(m, s),
             lu: Lu::new(m),
         }
@@ -1179,103 +1275,161 @@ impl HcsDerivatives {
 
     fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
-        let r = th.reference;
+        // r < s (the reference species of the solver); the bound stated so that its rows are known in range.
+        let r = th.reference.min(s - 1);
         // ∂ζ_k/∂ln T_l and Z_ij in one pass over pairs, then ∂ζ_i/∂n_k and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k
         // (the δ terms D_k from the solver's tables); the part through ∂T_l/∂n_k follows the solve.
         let tables = &th.cooling;
-        self.dzeta0[..s].copy_from_slice(&tables.delta[..s]);
+        let Self { dt, dzeta0, work, rhs, lu } = self;
+        let (z, rest) = work[..3 * s * s + 2 * s].split_at_mut(s * s);
+        let (jt, rest) = rest.split_at_mut(s * s);
+        let (jn, v) = rest.split_at_mut(s * s);
+        let (dzeta0, rhs_v) = (&mut dzeta0[..s], &mut rhs.as_mut_slice()[..(s - 1) * s]);
+        dzeta0.copy_from_slice(tables.delta::<S>(s));
         match p.contact.moment_factors() {
             Some(f) => {
-                solution_tables::<S, true>(p, th, Some(f), self);
+                solution_tables::<S, true>(p, th, Some(f), z, jt, v);
                 let h = tables.h;
                 let (g0, g1) = (&f.weight[0][..s], &f.weight[1][..s]);
                 // ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_a V_a,i w_a,k (`z` holds Z_ik χ_ik), straight into the
                 // right-hand sides; and Σ_ij q_ij ∂χ_ij/∂n_k = Σ_a H_a w_a,k.
-                reduced_rhs::<S, true>(s, r, self.z.as_slice(), (&self.v, g0, g1), self.rhs.as_mut_slice());
-                for (t, (a, b)) in self.dzeta0[..s].iter_mut().zip(g0.iter().zip(g1)) {
+                reduced_rhs::<S, true>(s, r, z, (v, g0, g1), rhs_v);
+                for (t, (a, b)) in dzeta0.iter_mut().zip(g0.iter().zip(g1)) {
                     *t += h[0] * a + h[1] * b;
                 }
             }
             None => {
-                solution_tables::<S, false>(p, th, None, self);
-                density_jacobians::<S>(p, &self.z, &tables.q, &mut self.v, &mut self.jn, &mut self.dzeta0);
-                reduced_rhs::<S, false>(s, r, self.jn.as_slice(), (&[], &[], &[]), self.rhs.as_mut_slice());
+                solution_tables::<S, false>(p, th, None, z, jt, v);
+                density_jacobians::<S>(p, z, tables.q::<S>(s), v, jn, dzeta0);
+                reduced_rhs::<S, false>(s, r, jn, (&[], &[], &[]), rhs_v);
             }
         }
-        self.solve_reduced::<S>(p, th, r)?;
-        cooling_rate_derivatives::<S>(p, zeta0, &self.dt, &tables.rsum, &mut self.dzeta0);
+        Self::solve_reduced::<S>(p, th, r, jt, rhs, lu, dt)?;
+        cooling_rate_derivatives::<S>(s, (tables.pre, tables.n_total), zeta0, dt, tables.rsum::<S>(s), dzeta0);
         Ok(())
     }
 
     /// The reduced system of [`HcsDerivatives::update`] (its right-hand sides in `rhs`,
-    /// see [`reduced_rhs`]) and ∂T_l/∂n_j = T_l (a_j + v_lj) into `dt`.
-    fn solve_reduced<const S: usize>(&mut self, p: &Pairs, th: &Thermal, r: usize) -> Result<(), Error> {
+    /// see [`reduced_rhs`]) and ∂T_l/∂n_j = T_l (a_j + v_lj) into `dt`. Row a of the reduced system
+    /// is species l = a + [a ≥ r]; its solution v_lj goes straight into row l of `dt`: for s = 2 by
+    /// the scalar M = [`Thermal::slope`], for s = 3 by the 2 × 2 [`Lu2`] (the factorisation of
+    /// `Lu::factor_2x2` in registers), otherwise by [`Lu`].
+    fn solve_reduced<const S: usize>(
+        p: &Pairs,
+        th: &Thermal,
+        r: usize,
+        jt: &[f64],
+        rhs_mat: &mut Mat,
+        lu: &mut Lu,
+        dt: &mut Mat,
+    ) -> Result<(), Error> {
         const SYSTEM: &str = "HCS density derivatives";
         let s = sized::<S>(p.s);
         let m = s - 1;
+        // r < s (the reference species); the bound stated so that every index below is known in range.
+        let r = r.min(m);
+        let row = |a: usize| a + usize::from(a >= r);
         let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
-        let jt = &self.jt.as_slice()[..s * s];
-        let dt = &mut self.dt.as_mut_slice()[..s * s];
-        // Σ_l n_l T_l, and T − T_j in row r of dt (which becomes a_j, then T_r a_j).
-        let nt: f64 = n.iter().zip(t_i).map(|(a, b)| a * b).sum();
-        for j in 0..s {
-            dt[r * s + j] = p.temperature - t_i[j];
-        }
-        // s = 1: no equation besides Σ_l n_l T_l = nT.
+        let jt = &jt[..s * s];
+        let dt = &mut dt.as_mut_slice()[..s * s];
+        let rhs = &rhs_mat.as_mut_slice()[..m * s];
         if m == 1 {
             // s = 2: M is a scalar (the solver's [`Thermal::slope`]), v_oj = −(∂ζ_o/∂n_j − ∂ζ_r/∂n_j)/M.
-            let o = 1 - r;
             let a = th.slope;
-            if a == 0.0 || !a.is_finite() {
+            // Singular unless non-zero and finite (a − a = 0 exactly when a is finite).
+            #[allow(clippy::eq_op)]
+            if !(a != 0.0 && a - a == 0.0) {
                 return Err(Error::Singular { system: SYSTEM });
             }
-            let (inv, c) = (1.0 / a, n[o] * t_i[o]);
-            let rhs = [self.rhs.as_slice()[0], self.rhs.as_slice()[1]];
+            let inv = 1.0 / a;
             for j in 0..s {
-                let v = rhs[j] * inv;
-                dt[o * s + j] = v;
-                dt[r * s + j] -= c * v;
+                dt[row(0) * s + j] = rhs[j] * inv;
             }
-        } else if m > 1 {
-            reduced_matrix::<S>(s, jt, r, self.lu.matrix().as_mut_slice());
-            self.lu.factor_reduced::<S>(SYSTEM)?;
-            self.lu.substitute_reduced::<S>(&mut self.rhs);
-            let v = &self.rhs.as_slice()[..m * s];
-            // v_lj into the rows l ≠ r of dt, and the sum over l of a_j.
-            let (before, rest) = dt.split_at_mut(r * s);
-            let (acc, after) = rest.split_at_mut(s);
-            for a in 0..m {
-                let l = if a < r { a } else { a + 1 };
-                let dt_l =
-                    if l < r { &mut before[l * s..(l + 1) * s] } else { &mut after[(l - r - 1) * s..(l - r) * s] };
-                dt_l.copy_from_slice(&v[a * s..(a + 1) * s]);
-                let c = n[l] * t_i[l];
-                for (x, y) in acc.iter_mut().zip(dt_l.iter()) {
-                    *x -= c * y;
+        } else if m == 2 {
+            let mut a = [0.0; 4];
+            reduced_matrix::<S>(s, jt, r, &mut a);
+            let lu = Lu2::factor(a).ok_or(Error::Singular { system: SYSTEM })?;
+            for j in 0..s {
+                let v = lu.solve([rhs[j], rhs[s + j]]);
+                for (a, v) in v.into_iter().enumerate() {
+                    dt[row(a) * s + j] = v;
                 }
             }
-        }
-        // a_j = (T − T_j − Σ_{l≠r} n_l T_l v_lj)/Σ_l n_l T_l, then ∂T_l/∂n_j = T_l (a_j + v_lj).
-        let inv = 1.0 / nt;
-        let (before, rest) = dt.split_at_mut(r * s);
-        let (a_row, after) = rest.split_at_mut(s);
-        for x in a_row.iter_mut() {
-            *x *= inv;
-        }
-        for (l, dt_l) in before
-            .chunks_exact_mut(s)
-            .enumerate()
-            .chain(after.chunks_exact_mut(s).enumerate().map(|(b, x)| (b + r + 1, x)))
-        {
-            let t_l = t_i[l];
-            for (x, a) in dt_l.iter_mut().zip(a_row.iter()) {
-                *x = t_l * (a + *x);
+        } else if m > 2 {
+            reduced_matrix::<S>(s, jt, r, lu.matrix().as_mut_slice());
+            lu.factor_reduced::<S>(SYSTEM)?;
+            lu.substitute_reduced::<S>(rhs_mat);
+            let v = &rhs_mat.as_slice()[..m * s];
+            for a in 0..m {
+                dt[row(a) * s..(row(a) + 1) * s].copy_from_slice(&v[a * s..(a + 1) * s]);
             }
         }
-        for x in a_row.iter_mut() {
-            *x *= t_i[r];
+        // a_j = (T − T_j − Σ_{l≠r} n_l T_l v_lj)/Σ_l n_l T_l, then ∂T_l/∂n_j = T_l (a_j + v_lj), and
+        // ∂T_r/∂n_j = T_r a_j (s = 1: no equation besides Σ_l n_l T_l = nT).
+        let inv = 1.0 / n.iter().zip(t_i).map(|(a, b)| a * b).sum::<f64>();
+        if s <= 5 {
+            temperature_derivatives_by_columns(s, r, p.temperature, n, t_i, inv, dt);
+        } else {
+            temperature_derivatives_by_rows(s, r, p.temperature, n, t_i, inv, dt);
         }
         Ok(())
+    }
+}
+
+/// ∂T_l/∂n_j = T_l (a_j + v_lj) and ∂T_r/∂n_j = T_r a_j in the s × s `dt`, whose rows l ≠ r hold
+/// v_lj, with a_j = (T − T_j − Σ_{l≠r} n_l T_l v_lj)·`inv` (`inv` = 1/Σ_l n_l T_l; see
+/// [`HcsDerivatives::solve_reduced`]); one column j at a time, the sums in registers (for small s,
+/// where the loops unroll; the row form [`temperature_derivatives_by_rows`] measured +50 at s = 2, +80
+/// at s = 3, +150 at s = 5, and −1.6k at s = 10).
+#[inline(always)]
+fn temperature_derivatives_by_columns(s: usize, r: usize, t: f64, n: &[f64], t_i: &[f64], inv: f64, dt: &mut [f64]) {
+    let row = |a: usize| a + usize::from(a >= r);
+    for j in 0..s {
+        let mut acc = t - t_i[j];
+        for a in 0..s - 1 {
+            let l = row(a);
+            acc -= n[l] * t_i[l] * dt[l * s + j];
+        }
+        let a_j = acc * inv;
+        for a in 0..s - 1 {
+            let l = row(a);
+            dt[l * s + j] = t_i[l] * (a_j + dt[l * s + j]);
+        }
+        dt[r * s + j] = t_i[r] * a_j;
+    }
+}
+
+/// [`temperature_derivatives_by_columns`] row by row (contiguous rows, vectorised; for larger s):
+/// row r of `dt` accumulates T − T_j − Σ_{l≠r} n_l T_l v_lj (l in increasing order, as the column
+/// form), which becomes a_j.
+#[inline(always)]
+fn temperature_derivatives_by_rows(s: usize, r: usize, t: f64, n: &[f64], t_i: &[f64], inv: f64, dt: &mut [f64]) {
+    let (before, rest) = dt.split_at_mut(r * s);
+    let (a_row, after) = rest.split_at_mut(s);
+    for (x, t_j) in a_row.iter_mut().zip(t_i) {
+        *x = t - t_j;
+    }
+    for (l, dt_l) in
+        before.chunks_exact(s).enumerate().chain(after.chunks_exact(s).enumerate().map(|(b, x)| (b + r + 1, x)))
+    {
+        let c = n[l] * t_i[l];
+        for (x, y) in a_row.iter_mut().zip(dt_l) {
+            *x -= c * y;
+        }
+    }
+    for x in a_row.iter_mut() {
+        *x *= inv;
+    }
+    for (l, dt_l) in
+        before.chunks_exact_mut(s).enumerate().chain(after.chunks_exact_mut(s).enumerate().map(|(b, x)| (b + r + 1, x)))
+    {
+        let t_l = t_i[l];
+        for (x, a) in dt_l.iter_mut().zip(a_row.iter()) {
+            *x = t_l * (a + *x);
+        }
+    }
+    for x in a_row.iter_mut() {
+        *x *= t_i[r];
     }
 }
 
@@ -1325,7 +1479,9 @@ fn solution_tables<const S: usize, const FACT: bool>(
     p: &Pairs,
     th: &Thermal,
     f: Option<crate::contact::MomentFactors<'_>>,
-    d: &mut HcsDerivatives,
+    z: &mut [f64],
+    jt: &mut [f64],
+    v: &mut [f64],
 ) {
     let s = sized::<S>(p.s);
     // For s = 2 the Newton matrix is the solver's (Thermal::slope).
@@ -1333,8 +1489,7 @@ fn solution_tables<const S: usize, const FACT: bool>(
     let k = 2.0 * p.c.b / p.c.d;
     let (n, s_i, chi) = (&p.n[..s], &th.s_i[..s], &p.chi[..s * s]);
     let (sigma_dm1, eps, w, t) = (&p.sigma_dm1[..s * s], &p.eps[..s * s], &th.w[..s * s], &th.t[..s * s]);
-    let (z, jt) = (&mut d.z.as_mut_slice()[..s * s], &mut d.jt.as_mut_slice()[..s * s]);
-    let v = &mut d.v[..2 * s];
+    let (z, jt, v) = (&mut z[..s * s], &mut jt[..s * s], &mut v[..2 * s]);
     let (f0, f1): (&[f64], &[f64]) = match f {
         Some(f) if FACT => (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]),
         _ => (&[], &[]),
@@ -1384,10 +1539,10 @@ fn solution_tables<const S: usize, const FACT: bool>(
 /// ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_j n_j Z_ij ∂χ_ij/∂n_k (written so that a zero density n_k is harmless);
 /// and the ∂χ term Σ_ij q_ij ∂χ_ij/∂n_k of ∂ζ⁽⁰⁾/∂n_k (`q` of [`CoolingTables`]), added to
 /// `t`. `nz` is scratch for one row of n_j Z_ij.
-fn density_jacobians<const S: usize>(p: &Pairs, z: &Mat, q: &[f64], nz: &mut [f64], jn: &mut Mat, t: &mut [f64]) {
+fn density_jacobians<const S: usize>(p: &Pairs, z: &[f64], q: &[f64], nz: &mut [f64], jn: &mut [f64], t: &mut [f64]) {
     let s = sized::<S>(p.s);
     let (n, chi, nz, t) = (&p.n[..s], &p.chi[..s * s], &mut nz[..s], &mut t[..s]);
-    let (z, q, jn) = (&z.as_slice()[..s * s], &q[..s * s], &mut jn.as_mut_slice()[..s * s]);
+    let (z, q, jn) = (&z[..s * s], &q[..s * s], &mut jn[..s * s]);
     for i in 0..s {
         let row = i * s..(i + 1) * s;
         let (z_i, q_i, chi_i, jn_i) = (&z[row.clone()], &q[row.clone()], &chi[row.clone()], &mut jn[row]);
@@ -1412,12 +1567,18 @@ fn density_jacobians<const S: usize>(p: &Pairs, z: &Mat, q: &[f64], nz: &mut [f6
 /// the ∂χ pass: the δ_ik n_j and n_i δ_jk terms and Σ_ij q_ij ∂χ_ij/∂n_k, q_ij = c_ij w_ij³ n_i n_j),
 /// plus ∂w_ij³/∂n_k = 3w_ij(∂T_i/∂n_k/m_i + ∂T_j/∂n_k/m_j), which sums to Σ_i R_i ∂T_i/∂n_k with
 /// R_i = Σ_j (b_ij + b_ji)/m_i, b_ij = 3 c_ij χ_ij n_i n_j w_ij (`rsum`); then −ζ⁽⁰⁾/n from the prefactor.
-/// The row and column sums keep the temperature part O(s²).
-fn cooling_rate_derivatives<const S: usize>(p: &Pairs, zeta0: f64, dt: &Mat, rsum: &[f64], t: &mut [f64]) {
-    let s = sized::<S>(p.s);
-    let (n, dt, rsum, t) = (&p.n[..s], &dt.as_slice()[..s * s], &rsum[..s], &mut t[..s]);
-    let n_total: f64 = n.iter().sum();
-    let pre = p.c.b / (2.0 * p.c.d * n_total * p.temperature);
+/// The row and column sums keep the temperature part O(s²). `(pre, n_total)` are B/(2d nT) and n, as
+/// [`CoolingTables::update`] computed them.
+fn cooling_rate_derivatives<const S: usize>(
+    s: usize,
+    (pre, n_total): (f64, f64),
+    zeta0: f64,
+    dt: &Mat,
+    rsum: &[f64],
+    t: &mut [f64],
+) {
+    let s = sized::<S>(s);
+    let (dt, rsum, t) = (&dt.as_slice()[..s * s], &rsum[..s], &mut t[..s]);
     for i in 0..s {
         let dt_i = &dt[i * s..(i + 1) * s];
         for k in 0..s {
