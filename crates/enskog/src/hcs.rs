@@ -34,7 +34,7 @@
 //! [`Thermal::slope`]), with ∂χ_ij/∂n_k through the two-moment form of the contact values (O(s²) instead of O(s³)).
 
 use crate::error::Error;
-use crate::linalg::{Lu, Mat, sized};
+use crate::linalg::{Lu, Lu2, Mat, sized};
 use crate::pair::{Pairs, Thermal};
 use serde::Serialize;
 use std::fmt;
@@ -613,41 +613,6 @@ impl RatesView<'_> {
 #[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
 fn finite(values: &[f64]) -> bool {
     values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
-}
-
-/// The reduced 2 × 2 Newton matrix of s = 3 factorised in registers: the elimination of
-/// `Lu::factor_2x2` (pivot on the larger of |a_00|, |a_10|, l = a_10/a_00, u_11 = a_11 − l a_01, and
-/// singular unless u_00, u_11 are non-zero and u_00, u_01, l, u_11 finite) with the reciprocals
-/// 1/u_00, 1/u_11 of its substitution taken once per factorisation (the same values).
-#[derive(Debug, Clone, Copy, Default)]
-struct Lu2 {
-    swap: bool,
-    u01: f64,
-    l: f64,
-    inv00: f64,
-    inv11: f64,
-}
-
-impl Lu2 {
-    /// The factors of the row-major `a`, or None if singular.
-    #[inline(always)]
-    fn factor(a: [f64; 4]) -> Option<Self> {
-        let swap = a[2].abs() > a[0].abs();
-        let [u00, u01, a10, a11] = if swap { [a[2], a[3], a[0], a[1]] } else { a };
-        let l = a10 / u00;
-        let u11 = a11 - l * u01;
-        let regular = u00 != 0.0 && u11 != 0.0 && finite(&[u00, u01, l, u11]);
-        regular.then(|| Self { swap, u01, l, inv00: 1.0 / u00, inv11: 1.0 / u11 })
-    }
-
-    /// x with A x = b: the rows swapped as in the factorisation, x_1 = (b_1 − l b_0)/u_11,
-    /// x_0 = (b_0 − u_01 x_1)/u_00 (by the reciprocals), as `Lu::solve_2x2`.
-    #[inline(always)]
-    fn solve(&self, b: [f64; 2]) -> [f64; 2] {
-        let [b0, b1] = if self.swap { [b[1], b[0]] } else { b };
-        let x1 = (b1 - self.l * b0) * self.inv11;
-        [(b0 - self.u01 * x1) * self.inv00, x1]
-    }
 }
 
 /// The factorisation a Newton direction reuses (see [`direction`]): for s = 3 the 2 × 2 [`Lu2`] in

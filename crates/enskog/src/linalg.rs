@@ -240,6 +240,46 @@ pub(crate) fn all_finite(values: &[f64]) -> bool {
     acc.iter().sum::<f64>() + tail == 0.0
 }
 
+/// A 2 × 2 LU factorisation held in registers (the s = 3 HCS Newton and derivative systems, and the
+/// elimination behind [`Lu::factor`] for n = 2): pivot on the larger of |a_00|, |a_10|, then
+/// l = a_10/u_00, u_11 = a_11 − l u_01, with the reciprocal pivots 1/u_00, 1/u_11 taken once for every
+/// solve, and the verdict of [`factors_regular`] (a non-finite l or u_01 makes u_11 non-finite, through
+/// l u_01 or 0·∞).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Lu2 {
+    swap: bool,
+    u00: f64,
+    u01: f64,
+    l: f64,
+    u11: f64,
+    inv00: f64,
+    inv11: f64,
+}
+
+impl Lu2 {
+    /// The factors of the row-major `a`, or None if singular.
+    #[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
+    #[inline(always)]
+    pub(crate) fn factor(a: [f64; 4]) -> Option<Self> {
+        let swap = a[2].abs() > a[0].abs();
+        let [u00, u01, a10, a11] = if swap { [a[2], a[3], a[0], a[1]] } else { a };
+        let l = a10 / u00;
+        let u11 = a11 - l * u01;
+        let (inv00, inv11) = (1.0 / u00, 1.0 / u11);
+        let q = u00 * inv00 + u11 * inv11;
+        (q - q == 0.0).then_some(Self { swap, u00, u01, l, u11, inv00, inv11 })
+    }
+
+    /// x with A x = b: the rows swapped as in the factorisation, x_1 = (b_1 − l b_0)·(1/u_11),
+    /// x_0 = (b_0 − u_01 x_1)·(1/u_00), as [`Lu::substitute`] does for n = 2.
+    #[inline(always)]
+    pub(crate) fn solve(&self, b: [f64; 2]) -> [f64; 2] {
+        let [b0, b1] = if self.swap { [b[1], b[0]] } else { b };
+        let x1 = (b1 - self.l * b0) * self.inv11;
+        [(b0 - self.u01 * x1) * self.inv00, x1]
+    }
+}
+
 /// `$body` for `$k` = 0, 1, …, N − 1 with each `$k` a literal (N ≤ 12, a compile-time size), so that
 /// the loops inside `$body` have compile-time trip counts.
 macro_rules! unrolled {
@@ -548,24 +588,17 @@ impl Lu {
         }
     }
 
-    /// [`Lu::factor`] for n = 2 (the binary mixtures' systems), the same elimination written out:
-    /// pivot on the larger |a_00|, |a_10|, then l = a_10/a_00, u_11 = a_11 − l a_01, the reciprocals
-    /// 1/u_00, 1/u_11 kept for the solves and the verdict of [`factors_regular`] (as for n ≥ 3: a
-    /// non-finite l or u_01 makes u_11 non-finite, through l u_01 or 0·∞).
+    /// [`Lu::factor`] for n = 2 (the binary mixtures' systems): the elimination of [`Lu2::factor`],
+    /// its factors stored in the n × n layout (l below the diagonal) with the pivot rows and
+    /// reciprocal pivots.
     #[inline(always)]
     fn factor_2x2(&mut self, system: &'static str) -> Result<(), Error> {
         let a: &mut [f64; 4] = (&mut self.a.data[..4]).try_into().expect("2 × 2");
-        let swap = a[2].abs() > a[0].abs();
-        if swap {
-            a.swap(0, 2);
-            a.swap(1, 3);
-        }
-        let l = a[2] / a[0];
-        a[2] = l;
-        a[3] -= l * a[1];
+        let f = Lu2::factor(*a).ok_or(Error::Singular { system })?;
+        *a = [f.u00, f.u01, f.l, f.u11];
         let piv: &mut [Pivot; 2] = (&mut self.piv[..2]).try_into().expect("2 pivots");
-        *piv = [Pivot { row: usize::from(swap), inv: 1.0 / a[0] }, Pivot { row: 1, inv: 1.0 / a[3] }];
-        if factors_regular(&a[..], &piv[..], 2) { Ok(()) } else { Err(Error::Singular { system }) }
+        *piv = [Pivot { row: usize::from(f.swap), inv: f.inv00 }, Pivot { row: 1, inv: f.inv11 }];
+        Ok(())
     }
 
     /// [`Lu::substitute`] for n = 2 and M right-hand sides (0: any): swap, y_1 = b_1 − l b_0,
