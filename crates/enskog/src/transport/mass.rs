@@ -93,7 +93,6 @@ impl MassFlux {
     }
 
     /// [`MassFlux::update`] for s = S known at compile time (S = 0: any s).
-    #[inline(always)]
     fn update_sized<const S: usize>(
         &mut self,
         p: &Pairs,
