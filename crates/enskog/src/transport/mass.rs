@@ -105,8 +105,8 @@ impl MassFlux {
         // The pair pass, with the rank-2 form of ∂χ/∂n folded in when the model has one (two
         // inlined copies, so that the branch is resolved outside the pair loop).
         let factors = p.contact.moment_factors();
-        // The tables for the pair pass and ρ (cut once more by `solve_systems`).
-        let [half_a, c_il, .., x] = self.tables.split::<S>(s);
+        // The tables cut once for the whole update.
+        let [half_a, c_il, w, z, x] = self.tables.split::<S>(s);
         let (pi, dp, md) = (&mut self.partial_pressure, &mut self.dp, &mut self.mutual_diffusion);
         let tab = [&mut *half_a, &mut *c_il];
         match factors {
@@ -127,38 +127,10 @@ impl MassFlux {
             *x = mi * ni;
         }
         let rho: f64 = x.iter().sum();
-        let r = first_max(x);
+        let c = Constraint::new::<S>(first_max(x), s);
         for x in x.iter_mut() {
             *x /= rho;
         }
-        // The reference species r as a constant in each inlined copy of the solves (for the
-        // compile-time sizes; the arms r ≥ S are not compiled), so that the layout changes of
-        // [`Constraint`] have fixed indices.
-        match (S, r) {
-            (1.., 0) => self.solve_systems::<S>(p, der, nonuniform, Constraint::new::<S>(0, s), rho, zeta0),
-            (2.., 1) => self.solve_systems::<S>(p, der, nonuniform, Constraint::new::<S>(1, s), rho, zeta0),
-            (3.., 2) => self.solve_systems::<S>(p, der, nonuniform, Constraint::new::<S>(2, s), rho, zeta0),
-            (4.., 3) => self.solve_systems::<S>(p, der, nonuniform, Constraint::new::<S>(3, s), rho, zeta0),
-            (5.., 4) => self.solve_systems::<S>(p, der, nonuniform, Constraint::new::<S>(4, s), rho, zeta0),
-            _ => self.solve_systems::<S>(p, der, nonuniform, Constraint::new::<S>(r, s), rho, zeta0),
-        }
-    }
-
-    /// The three constrained systems of [`MassFlux::update_sized`] after the pair pass, with the
-    /// constraint `c`, ρ and ζ⁽⁰⁾; the mass fractions x_i are in the tables.
-    #[inline(always)]
-    fn solve_systems<const S: usize>(
-        &mut self,
-        p: &Pairs,
-        der: &HcsDerivatives,
-        nonuniform: &Nonuniform,
-        c: Constraint,
-        rho: f64,
-        zeta0: f64,
-    ) -> Result<(), Error> {
-        let s = sized::<S>(p.s);
-        let (m, n) = (&p.m[..s], &p.n[..s]);
-        let [half_a, c_il, w, z, x] = self.tables.split::<S>(s);
         let x = &*x;
         let p_i = &self.partial_pressure[..s];
         let pressure: f64 = p_i.iter().sum();
