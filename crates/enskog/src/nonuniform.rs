@@ -528,13 +528,7 @@ fn reduced_source_row<const S: usize>(p: &Pairs, dmu: &[f64], i: usize, row: &mu
     let (sd_i, chi_i, dmu_i) = (&p.sigma_d[range.clone()], &p.chi[range.clone()], &dmu[range.clone()]);
     match p.contact.moment_factors() {
         Some(f) => {
-            let (f0, f1) = (&f.dchi_dx[0][range.clone()], &f.dchi_dx[1][range]);
-            let (mut b0, mut b1) = (0.0, 0.0);
-            for l in 0..s {
-                let k = n[l] * sd_i[l];
-                b0 += k * f0[l];
-                b1 += k * f1[l];
-            }
+            let (b0, b1) = chi_moment_sums(n, sd_i, [&f.dchi_dx[0][range.clone()], &f.dchi_dx[1][range]]);
             let (w0, w1) = (&f.weight[0][..s], &f.weight[1][..s]);
             for j in 0..s {
                 row[j] = c * dmu_i[j] - 2.0 * sd_i[j] * chi_i[j] - (w0[j] * b0 + w1[j] * b1);
@@ -548,6 +542,20 @@ fn reduced_source_row<const S: usize>(p: &Pairs, dmu: &[f64], i: usize, row: &mu
             }
         }
     }
+}
+
+/// b_a = Σ_l n_l σ_il^d F_a,il (a = 0, 1) for row i (`sd_i` = σ_il^d, `f` = the rows F_a,il of the
+/// rank-2 form of ∂χ), the part of the ∂χ sum of R̃_ij (spec §10.2) that does not depend on j.
+#[inline(always)]
+fn chi_moment_sums(n: &[f64], sd_i: &[f64], f: [&[f64]; 2]) -> (f64, f64) {
+    let (f0, f1) = (&f[0][..n.len()], &f[1][..n.len()]);
+    let (mut b0, mut b1) = (0.0, 0.0);
+    for l in 0..n.len() {
+        let k = n[l] * sd_i[l];
+        b0 += k * f0[l];
+        b1 += k * f1[l];
+    }
+    (b0, b1)
 }
 
 /// Row i of R̃_ij (spec §10.2, as [`reduced_source_row`]) for a built-in contact model in d = D
@@ -573,13 +581,7 @@ fn moment_source_row<const S: usize, const D: usize, const K0: usize, const K1: 
     let (n, sigma, row) = (&p.n[..s], &p.diameter[..s], &mut row[..s]);
     let range = i * s..(i + 1) * s;
     let (sd_i, chi_i) = (&p.sigma_d[range.clone()], &p.chi[range.clone()]);
-    let (f0, f1) = (&f.dchi_dx[0][range.clone()], &f.dchi_dx[1][range]);
-    let (mut b0, mut b1) = (0.0, 0.0);
-    for l in 0..s {
-        let k = n[l] * sd_i[l];
-        b0 += k * f0[l];
-        b1 += k * f1[l];
-    }
+    let (b0, b1) = chi_moment_sums(n, sd_i, [&f.dchi_dx[0][range.clone()], &f.dchi_dx[1][range]]);
     let mut v = ContactModel::chemical_potential_coefficients::<D>(h, sigma[i]).map(|w| c * w);
     debug_assert_eq!(f.monomial.map(|(_, k)| k), [K0, K1]);
     let [(c0, _), (c1, _)] = f.monomial;
