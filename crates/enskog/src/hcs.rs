@@ -34,7 +34,7 @@
 //! [`Thermal::slope`]), with ∂χ_ij/∂n_k through the two-moment form of the contact values (O(s²) instead of O(s³)).
 
 use crate::error::Error;
-use crate::linalg::{Lu, Lu2, Mat, sized};
+use crate::linalg::{Lu, Lu2, Mat, all_finite_short, sized};
 use crate::pair::{Pairs, Thermal};
 use serde::Serialize;
 use std::fmt;
@@ -607,14 +607,6 @@ impl RatesView<'_> {
     }
 }
 
-/// Whether every value is finite: Σ (x − x) is 0 exactly then and NaN otherwise (the test of
-/// `linalg::all_finite`, inline for the s − 1 values of a Newton step).
-#[inline(always)]
-#[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
-fn finite(values: &[f64]) -> bool {
-    values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
-}
-
 /// The factorisation a Newton direction reuses (see [`direction`]): for s = 3 the 2 × 2 [`Lu2`] in
 /// registers, otherwise the (s − 1) × (s − 1) [`Lu`] with its right-hand side.
 struct NewtonFactors<'a> {
@@ -652,7 +644,7 @@ fn direction<const S: usize>(
             }
         }
         let x = f.lu2.solve(std::array::from_fn(|a| zeta[0] - zeta[a + 1]));
-        if !finite(&x) {
+        if !all_finite_short(&x) {
             return false;
         }
         step[1..].copy_from_slice(&x);
@@ -671,7 +663,7 @@ fn direction<const S: usize>(
     // The checked solve of `Lu::solve_reduced`, its finiteness check inline on the m values.
     f.lu.substitute_reduced::<S>(f.rhs);
     let x = &f.rhs.as_slice()[..m];
-    if !finite(x) {
+    if !all_finite_short(x) {
         return false;
     }
     step[1..].copy_from_slice(x);

@@ -221,13 +221,21 @@ impl IndexMut<(usize, usize)> for Mat {
     }
 }
 
+/// [`all_finite`] for short slices, always inlined (for the few values of a Newton step, whose
+/// length the caller knows at compile time): Σ (x − x) is 0 exactly when every x is finite.
+#[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
+#[inline(always)]
+pub(crate) fn all_finite_short(values: &[f64]) -> bool {
+    values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
+}
+
 /// Whether every value is finite (x − x is 0 for finite x and NaN otherwise; no early exit, so the
 /// loop has no branch per value; for long slices, such as a batch record, eight independent sums,
 /// which the compiler packs in pairs).
 #[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
 pub(crate) fn all_finite(values: &[f64]) -> bool {
     if values.len() < 16 {
-        return values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0;
+        return all_finite_short(values);
     }
     let chunks = values.chunks_exact(8);
     let tail = chunks.remainder().iter().fold(0.0, |acc, &x| acc + (x - x));
