@@ -281,49 +281,44 @@ pub fn evaluate_batch(
         check_len("warm_start", w.len(), n * s)?;
     }
     let warm = warm_start;
+    let batch = Batch { mixture, input, options };
     let failures = match options.threads {
         Some(1) => {
-            // One thread: no pool at all, one workspace.
+            // One thread: no pool at all, one workspace, one size dispatch for the whole batch.
             let mut ws = Workspace::new(mixture);
-            let mut failures = Vec::new();
-            let mut warm_chunks = warm.map(|w| w.chunks_mut(s));
-            for (k, (r, st)) in values.chunks_mut(rec).zip(status.iter_mut()).enumerate() {
-                let w = warm_chunks.as_mut().and_then(|c| c.next());
-                failures.extend(one_state(&mut ws, mixture, input, k, r, st, w, options));
-            }
-            failures
+            crate::with_size!(s, S => batch.states::<S>(&mut ws, values, status, warm))
         }
-        Some(t) => pool(t)?.install(|| parallel(mixture, input, values, status, warm, options)),
-        None => parallel(mixture, input, values, status, warm, options),
+        Some(t) => pool(t)?.install(|| parallel(&batch, values, status, warm)),
+        None => parallel(&batch, values, status, warm),
     };
     Ok(BatchReport { failures })
 }
 
+/// What every state of a batch shares: the mixture, the inputs and the options.
+struct Batch<'a> {
+    mixture: &'a Mixture,
+    input: &'a BatchInput<'a>,
+    options: &'a BatchOptions,
+}
+
 /// The states of a batch in parallel on the current rayon pool, one workspace per rayon job.
 fn parallel(
-    mixture: &Mixture,
-    input: &BatchInput<'_>,
+    batch: &Batch<'_>,
     values: &mut [f64],
     status: &mut [Status],
     warm: Option<&mut [f64]>,
-    options: &BatchOptions,
 ) -> Vec<(usize, Error)> {
+    let mixture = batch.mixture;
     let (s, rec) = (mixture.len(), Layout::new(mixture.len()).len());
     let work = values.par_chunks_mut(rec).zip(status.par_iter_mut()).enumerate();
     match warm {
         Some(w) => work
             .zip(w.par_chunks_mut(s))
-            .map_init(
-                || Workspace::new(mixture),
-                |ws, ((k, (r, st)), w)| one_state(ws, mixture, input, k, r, st, Some(w), options),
-            )
+            .map_init(|| Workspace::new(mixture), |ws, ((k, (r, st)), w)| batch.one_state(ws, k, r, st, Some(w)))
             .flatten()
             .collect(),
         None => work
-            .map_init(
-                || Workspace::new(mixture),
-                |ws, (k, (r, st))| one_state(ws, mixture, input, k, r, st, None, options),
-            )
+            .map_init(|| Workspace::new(mixture), |ws, (k, (r, st))| batch.one_state(ws, k, r, st, None))
             .flatten()
             .collect(),
     }
@@ -353,34 +348,64 @@ fn check_len(name: &str, got: usize, expected: usize) -> Result<(), BatchError> 
     }
 }
 
-/// Evaluates state k into its record; returns its error if it failed.
-fn one_state(
-    ws: &mut Workspace,
-    mixture: &Mixture,
-    input: &BatchInput<'_>,
-    k: usize,
-    record: &mut [f64],
-    status: &mut Status,
-    warm: Option<&mut [f64]>,
-    options: &BatchOptions,
-) -> Option<(usize, Error)> {
-    let result = load_state(ws, mixture, input, k).and_then(|t| {
-        // The HCS solver itself ignores a warm start that is not positive and finite.
-        ws.compute_loaded(t, &options.solver, warm.as_deref())?;
-        if ws.write_record_finite(record) { Ok(()) } else { Err(non_finite(record, mixture.len())) }
-    });
-    match result {
-        Ok(()) => {
-            if let Some(w) = warm {
-                w.copy_from_slice(&ws.hcs.hcs.gamma);
-            }
-            *status = Status::Ok;
-            None
+impl Batch<'_> {
+    /// Every state in turn on one workspace, for s = S known at compile time (S = 0: any s).
+    fn states<const S: usize>(
+        &self,
+        ws: &mut Workspace,
+        values: &mut [f64],
+        status: &mut [Status],
+        warm: Option<&mut [f64]>,
+    ) -> Vec<(usize, Error)> {
+        let (s, rec) = (self.mixture.len(), Layout::new(self.mixture.len()).len());
+        let mut failures = Vec::new();
+        let mut warm_chunks = warm.map(|w| w.chunks_mut(s));
+        for (k, (r, st)) in values.chunks_mut(rec).zip(status.iter_mut()).enumerate() {
+            let w = warm_chunks.as_mut().and_then(|c| c.next());
+            failures.extend(self.one_state_sized::<S>(ws, k, r, st, w));
         }
-        Err(e) => {
-            record.fill(f64::NAN);
-            *status = Status::from(&e);
-            Some((k, e))
+        failures
+    }
+
+    /// Evaluates state k into its record; returns its error if it failed.
+    fn one_state(
+        &self,
+        ws: &mut Workspace,
+        k: usize,
+        record: &mut [f64],
+        status: &mut Status,
+        warm: Option<&mut [f64]>,
+    ) -> Option<(usize, Error)> {
+        crate::with_size!(self.mixture.len(), S => self.one_state_sized::<S>(ws, k, record, status, warm))
+    }
+
+    /// [`Batch::one_state`] for s = S known at compile time (S = 0: any s).
+    fn one_state_sized<const S: usize>(
+        &self,
+        ws: &mut Workspace,
+        k: usize,
+        record: &mut [f64],
+        status: &mut Status,
+        warm: Option<&mut [f64]>,
+    ) -> Option<(usize, Error)> {
+        let result = load_state_sized::<S>(ws, self.mixture, self.input, k).and_then(|t| {
+            // The HCS solver itself ignores a warm start that is not positive and finite.
+            ws.compute_batch_state::<S>(t, &self.options.solver, warm.as_deref())?;
+            if ws.write_record_finite::<S>(record) { Ok(()) } else { Err(non_finite(record, self.mixture.len())) }
+        });
+        match result {
+            Ok(()) => {
+                if let Some(w) = warm {
+                    w.copy_from_slice(&ws.hcs.hcs.gamma);
+                }
+                *status = Status::Ok;
+                None
+            }
+            Err(e) => {
+                record.fill(f64::NAN);
+                *status = Status::from(&e);
+                Some((k, e))
+            }
         }
     }
 }
@@ -396,17 +421,14 @@ fn non_finite(record: &[f64], s: usize) -> Error {
     Error::NonFinite { quantity: bad.map_or("record", Quantity::key) }
 }
 
-/// Validates state k and loads its mechanics and densities into the workspace (no allocation unless
-/// the state is invalid). Returns T.
+/// Validates state k and loads its mechanics and densities into the workspace's pair table (no
+/// allocation unless the state is invalid), for s = S known at compile time (S = 0: any s).
+/// Returns T.
 ///
 /// Every input is loaded and the domain conditions are folded into one flag without branching; only
 /// when the flag is false does [`state_error`] go over the loaded values again, in the order of the
 /// single-state checks, to name the first bad field.
-fn load_state(ws: &mut Workspace, mixture: &Mixture, input: &BatchInput<'_>, k: usize) -> Result<f64, Error> {
-    crate::with_size!(mixture.len(), S => load_state_sized::<S>(ws, mixture, input, k))
-}
-
-/// [`load_state`] for s = S known at compile time (S = 0: any s).
+#[inline(always)]
 fn load_state_sized<const S: usize>(
     ws: &mut Workspace,
     mixture: &Mixture,
@@ -418,7 +440,7 @@ fn load_state_sized<const S: usize>(
     if per_state_mechanics(input) {
         ok &= load_mechanics::<S>(&mut ws.pairs, mixture, input, k);
     }
-    let phi = load_densities::<S>(ws, mixture, input, k, &mut ok);
+    let phi = load_densities::<S>(&mut ws.pairs, mixture, input, k, &mut ok);
     if ok {
         return Ok(t);
     }
@@ -480,10 +502,11 @@ fn load_mechanics<const S: usize>(p: &mut Pairs, mixture: &Mixture, input: &Batc
     ok
 }
 
-/// Loads n_i of state k (from φ_i = c_d n_i σ_i^d if given so, spec §1) into `ws.density`; clears
-/// `ok` unless every n_i ≥ 0 is finite, some n_i > 0 and φ = Σ_i c_d n_i σ_i^d < 1. Returns φ.
+/// Loads n_i of state k (from φ_i = c_d n_i σ_i^d if given so, spec §1) into the pair table's n_i
+/// (read there by [`Workspace::compute_batch_state`]); clears `ok` unless every n_i ≥ 0 is finite,
+/// some n_i > 0 and φ = Σ_i c_d n_i σ_i^d < 1. Returns φ.
 fn load_densities<const S: usize>(
-    ws: &mut Workspace,
+    p: &mut Pairs,
     mixture: &Mixture,
     input: &BatchInput<'_>,
     k: usize,
@@ -496,7 +519,7 @@ fn load_densities<const S: usize>(
         Densities::Number(v) => (v, false),
         Densities::VolumeFraction(v) => (v, true),
     };
-    let (diameter, density) = (&ws.pairs.diameter[..s], &mut ws.density[..s]);
+    let (diameter, density) = (&p.diameter[..s], &mut p.n[..s]);
     let (mut phi, mut fine, mut any) = (0.0, true, false);
     for i in 0..s {
         let sigma_d = crate::mixture::power_d(d, diameter[i]);
@@ -540,10 +563,10 @@ fn state_error(ws: &Workspace, input: &BatchInput<'_>, k: usize, t: f64, phi: f6
         Densities::Number(_) => "number_density",
         Densities::VolumeFraction(_) => "volume_fraction",
     };
-    for (i, &n_i) in ws.density.iter().enumerate() {
+    for (i, &n_i) in p.n.iter().enumerate() {
         check_non_negative(|| format!("state {k}: species[{i}].{field}"), n_i)?;
     }
-    if !ws.density.iter().any(|&n_i| n_i > 0.0) {
+    if !p.n.iter().any(|&n_i| n_i > 0.0) {
         return Err(InputError::Empty.into());
     }
     if phi >= 1.0 || phi.is_nan() {

@@ -40,7 +40,8 @@ pub struct Workspace {
     pub mass: MassFlux,
     /// λ, D_q, L.
     pub heat: HeatFlux,
-    /// n_i of the state being loaded by a batch.
+    /// n_i of the state of [`Workspace::evaluate_loaded`] (a batch loads its states' n_i into the
+    /// pair table directly).
     pub density: Vec<f64>,
 }
 
@@ -88,9 +89,8 @@ impl Workspace {
         self.check_finite()
     }
 
-    /// [`Workspace::evaluate_loaded`] without the finiteness guard, for callers that check the
-    /// written record instead (the batch path).
-    pub(crate) fn compute_loaded(
+    /// [`Workspace::evaluate_loaded`] without the finiteness guard.
+    fn compute_loaded(
         &mut self,
         temperature: f64,
         options: &SolverOptions,
@@ -98,6 +98,20 @@ impl Workspace {
     ) -> Result<(), Error> {
         self.pairs.update(&self.density, temperature);
         self.compute_from_pairs(options, warm_start)
+    }
+
+    /// The batch path's evaluation for s = S known at compile time (S = 0: any s), at the n_i that
+    /// the batch has loaded into `self.pairs.n` (not `self.density`), without the finiteness guard
+    /// (the batch checks the written record instead).
+    #[inline(always)]
+    pub(crate) fn compute_batch_state<const S: usize>(
+        &mut self,
+        temperature: f64,
+        options: &SolverOptions,
+        warm_start: Option<&[f64]>,
+    ) -> Result<(), Error> {
+        self.pairs.update_loaded_sized::<S>(temperature);
+        self.compute_from_pairs_sized::<S>(options, warm_start)
     }
 
     /// Evaluates every output from the pair table already in `self.pairs` (after
@@ -112,11 +126,22 @@ impl Workspace {
 
     /// [`Workspace::evaluate_from_pairs`] without the finiteness guard.
     fn compute_from_pairs(&mut self, options: &SolverOptions, warm_start: Option<&[f64]>) -> Result<(), Error> {
+        crate::with_size!(self.pairs.s, S => self.compute_from_pairs_sized::<S>(options, warm_start))
+    }
+
+    /// [`Workspace::compute_from_pairs`] for s = S known at compile time (S = 0: any s): the size
+    /// dispatch of η + ζ_U done here, once with the caller's (the other modules dispatch on s in
+    /// their entry points).
+    fn compute_from_pairs_sized<const S: usize>(
+        &mut self,
+        options: &SolverOptions,
+        warm_start: Option<&[f64]>,
+    ) -> Result<(), Error> {
         let (p, th) = (&self.pairs, &mut self.thermal);
         self.hcs.solve(p, th, options, warm_start)?;
         let th = &self.thermal;
         let zeta0 = self.hcs.hcs.zeta0;
-        self.shear.update_with_cooling(&mut self.zeta_u, p, th, zeta0)?;
+        self.shear.update_with_cooling_sized::<S>(&mut self.zeta_u, p, th, zeta0)?;
         self.bulk_viscosity = self.shear.bulk;
         self.derivatives.update(p, th, zeta0)?;
         self.nonuniform.update(p)?;
@@ -165,13 +190,13 @@ impl Workspace {
         crate::with_size!(self.pairs.s, S => self.write_record_sized::<S>(record));
     }
 
-    /// [`Workspace::write_record`], then whether every value written is finite (the batch path's
-    /// finiteness guard, over the record's compile-time length for s ≤ 5).
-    pub(crate) fn write_record_finite(&self, record: &mut [f64]) -> bool {
-        crate::with_size!(self.pairs.s, S => {
-            let len = self.write_record_sized::<S>(record);
-            crate::linalg::all_finite(&record[..len])
-        })
+    /// [`Workspace::write_record`] for s = S known at compile time (S = 0: any s), then whether every
+    /// value written is finite (the batch path's finiteness guard, over the record's compile-time
+    /// length for s ≤ 5).
+    #[inline(always)]
+    pub(crate) fn write_record_finite<const S: usize>(&self, record: &mut [f64]) -> bool {
+        let len = self.write_record_sized::<S>(record);
+        crate::linalg::all_finite(&record[..len])
     }
 
     /// [`Workspace::write_record`] with compile-time lengths for s = S (0: any s), so that the

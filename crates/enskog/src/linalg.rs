@@ -229,23 +229,30 @@ pub(crate) fn all_finite_short(values: &[f64]) -> bool {
     values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
 }
 
-/// Whether every value is finite (x − x is 0 for finite x and NaN otherwise; no early exit, so the
-/// loop has no branch per value; for long slices, such as a batch record, eight independent sums,
-/// which the compiler packs in pairs).
-#[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
+/// Whether every value is finite, first by the plain sum Σ x: a NaN operand makes an IEEE sum NaN
+/// and an infinite one makes it ±∞ or NaN, so a finite Σ x (σ − σ = 0) proves every x finite with
+/// one addition per value. Only when Σ x is not finite (some x is not, or finite values overflowed)
+/// does the exact test of [`all_finite_short`] decide. No early exit, so the loops have no branch per
+/// value; for long slices, such as a batch record, eight independent sums, which the compiler packs
+/// in pairs.
+#[allow(clippy::eq_op)] // σ − σ is the point: it is NaN exactly when σ is not finite.
 pub(crate) fn all_finite(values: &[f64]) -> bool {
-    if values.len() < 16 {
-        return all_finite_short(values);
-    }
+    let sum = if values.len() < 16 { values.iter().sum::<f64>() } else { sum8(values) };
+    sum - sum == 0.0 || all_finite_short(values)
+}
+
+/// Σ x in eight independent sums (packed in pairs by the compiler), added up at the end.
+#[inline(always)]
+fn sum8(values: &[f64]) -> f64 {
     let chunks = values.chunks_exact(8);
-    let tail = chunks.remainder().iter().fold(0.0, |acc, &x| acc + (x - x));
+    let tail: f64 = chunks.remainder().iter().sum();
     let mut acc = [0.0; 8];
     for c in chunks {
         for k in 0..8 {
-            acc[k] += c[k] - c[k];
+            acc[k] += c[k];
         }
     }
-    acc.iter().sum::<f64>() + tail == 0.0
+    acc.iter().sum::<f64>() + tail
 }
 
 /// A 2 × 2 LU factorisation held in registers (the s = 3 HCS Newton and derivative systems, and the

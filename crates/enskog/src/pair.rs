@@ -90,6 +90,14 @@ impl Pairs {
     fn update_sized<const S: usize>(&mut self, n: &[f64], temperature: f64) {
         let s = sized::<S>(self.s);
         self.n[..s].copy_from_slice(&n[..s]);
+        self.update_loaded_sized::<S>(temperature);
+    }
+
+    /// [`Pairs::update`] at the n_i already in `self.n` (loaded there by a batch), for s = S known
+    /// at compile time (S = 0: any s).
+    #[inline(always)]
+    pub(crate) fn update_loaded_sized<const S: usize>(&mut self, temperature: f64) {
+        let s = sized::<S>(self.s);
         self.temperature = temperature;
         self.contact.update_sized::<S>(self.model, &self.diameter, &self.n);
         self.chi[..s * s].copy_from_slice(&self.contact.chi_values()[..s * s]);

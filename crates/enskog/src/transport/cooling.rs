@@ -39,7 +39,7 @@ impl ZetaU {
     }
 
     /// [`ZetaU::update`] for s = S known at compile time (S = 0: any s).
-    fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
+    pub(crate) fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         self.refresh_constants(p);
         let c = &self.constants;

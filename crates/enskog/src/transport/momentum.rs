@@ -154,16 +154,26 @@ impl ShearViscosity {
         th: &Thermal,
         zeta0: f64,
     ) -> Result<(), Error> {
-        crate::with_size!(p.s, S => {
-            if !fused_with_cooling::<S>() {
-                self.update_sized::<S>(p, th, zeta0, &mut ())?;
-                zeta_u.update(p, th, zeta0)
-            } else {
-                let mut pass = zeta_u.flat_pass::<S>(p);
-                self.update_sized::<S>(p, th, zeta0, &mut pass)?;
-                zeta_u.finish_flat::<S>(p, th, zeta0)
-            }
-        })
+        crate::with_size!(p.s, S => self.update_with_cooling_sized::<S>(zeta_u, p, th, zeta0))
+    }
+
+    /// [`ShearViscosity::update_with_cooling`] for s = S known at compile time (S = 0: any s), for
+    /// a caller that has dispatched on s already.
+    pub(crate) fn update_with_cooling_sized<const S: usize>(
+        &mut self,
+        zeta_u: &mut ZetaU,
+        p: &Pairs,
+        th: &Thermal,
+        zeta0: f64,
+    ) -> Result<(), Error> {
+        if !fused_with_cooling::<S>() {
+            self.update_sized::<S>(p, th, zeta0, &mut ())?;
+            zeta_u.update_sized::<S>(p, th, zeta0)
+        } else {
+            let mut pass = zeta_u.flat_pass::<S>(p);
+            self.update_sized::<S>(p, th, zeta0, &mut pass)?;
+            zeta_u.finish_flat::<S>(p, th, zeta0)
+        }
     }
 
     /// [`ShearViscosity::update`] for s = S known at compile time (S = 0: any s); `sink` as in
