@@ -362,12 +362,14 @@ impl Batch<'_> {
         let mut warm_chunks = warm.map(|w| w.chunks_mut(s));
         for (k, (r, st)) in values.chunks_mut(rec).zip(status.iter_mut()).enumerate() {
             let w = warm_chunks.as_mut().and_then(|c| c.next());
-            failures.extend(self.one_state_sized::<S>(ws, k, r, st, w));
+            if let Err(e) = self.one_state_sized::<S>(ws, k, r, st, w) {
+                failures.push((k, e));
+            }
         }
         failures
     }
 
-    /// Evaluates state k into its record; returns its error if it failed.
+    /// Evaluates state k into its record; returns (k, its error) if it failed.
     fn one_state(
         &self,
         ws: &mut Workspace,
@@ -377,9 +379,12 @@ impl Batch<'_> {
         warm: Option<&mut [f64]>,
     ) -> Option<(usize, Error)> {
         crate::with_size!(self.mixture.len(), S => self.one_state_sized::<S>(ws, k, record, status, warm))
+            .err()
+            .map(|e| (k, e))
     }
 
-    /// [`Batch::one_state`] for s = S known at compile time (S = 0: any s).
+    /// [`Batch::one_state`] for s = S known at compile time (S = 0: any s); returns the error of a
+    /// failed state (its record NaN and its status set).
     fn one_state_sized<const S: usize>(
         &self,
         ws: &mut Workspace,
@@ -387,7 +392,7 @@ impl Batch<'_> {
         record: &mut [f64],
         status: &mut Status,
         warm: Option<&mut [f64]>,
-    ) -> Option<(usize, Error)> {
+    ) -> Result<(), Error> {
         let result = load_state_sized::<S>(ws, self.mixture, self.input, k).and_then(|t| {
             // The HCS solver itself ignores a warm start that is not positive and finite.
             ws.compute_batch_state::<S>(t, &self.options.solver, warm.as_deref())?;
@@ -399,12 +404,12 @@ impl Batch<'_> {
                     w.copy_from_slice(&ws.hcs.hcs.gamma);
                 }
                 *status = Status::Ok;
-                None
+                Ok(())
             }
             Err(e) => {
                 record.fill(f64::NAN);
                 *status = Status::from(&e);
-                Some((k, e))
+                Err(e)
             }
         }
     }

@@ -131,7 +131,8 @@ impl Workspace {
 
     /// [`Workspace::compute_from_pairs`] for s = S known at compile time (S = 0: any s): the size
     /// dispatch of η + ζ_U done here, once with the caller's (the other modules dispatch on s in
-    /// their entry points).
+    /// their entry points). Always inlined: a few calls, whose frame would cost more than its body.
+    #[inline(always)]
     fn compute_from_pairs_sized<const S: usize>(
         &mut self,
         options: &SolverOptions,
@@ -214,7 +215,8 @@ impl Workspace {
         out.put(&m.thermal_diffusion.as_slice()[..s]);
         out.put(&m.mutual_diffusion.as_slice()[..s * s]);
         out.put(&m.force_mobility.as_slice()[..s * s]);
-        out.put(&[h.conductivity()]);
+        // λ = Σ_i λ_i^k + λ^c as HeatFlux::conductivity, over the s entries at compile-time length.
+        out.put(&[h.conductivity_partial.as_slice()[..s].iter().sum::<f64>() + h.conductivity_collisional]);
         out.put_sum(&h.dufour_kinetic.as_slice()[..s * s], &h.dufour_collisional.as_slice()[..s * s]);
         out.put_sum(&h.mobility_kinetic.as_slice()[..s * s], &h.mobility_collisional.as_slice()[..s * s]);
         len

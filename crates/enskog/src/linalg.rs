@@ -238,7 +238,15 @@ pub(crate) fn all_finite_short(values: &[f64]) -> bool {
 #[allow(clippy::eq_op)] // σ − σ is the point: it is NaN exactly when σ is not finite.
 pub(crate) fn all_finite(values: &[f64]) -> bool {
     let sum = if values.len() < 16 { values.iter().sum::<f64>() } else { sum8(values) };
-    sum - sum == 0.0 || all_finite_short(values)
+    sum - sum == 0.0 || all_finite_exact(values)
+}
+
+/// The exact test of [`all_finite`] (the rare case of a non-finite Σ x), out of line so that the
+/// caller's sum need not keep the loaded values for it.
+#[cold]
+#[inline(never)]
+fn all_finite_exact(values: &[f64]) -> bool {
+    all_finite_short(values)
 }
 
 /// Σ x in eight independent sums (packed in pairs by the compiler), added up at the end.
