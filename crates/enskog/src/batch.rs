@@ -84,6 +84,20 @@ impl<'a> Strided<'a> {
     fn get(&self, state: usize, species: usize) -> f64 {
         self.data[state * self.state_stride + species * self.species_stride]
     }
+
+    /// The values of state k for the species 0 … `out.len()` − 1 into `out`: for a species stride of
+    /// 1 (row-major) one range check and a block copy, otherwise one checked load per value.
+    #[inline(always)]
+    fn load(&self, k: usize, out: &mut [f64]) {
+        if self.species_stride == 1 {
+            let base = k * self.state_stride;
+            out.copy_from_slice(&self.data[base..base + out.len()]);
+        } else {
+            for (i, x) in out.iter_mut().enumerate() {
+                *x = self.get(k, i);
+            }
+        }
+    }
 }
 
 /// How the densities of a batch are given.
@@ -484,12 +498,17 @@ fn load_mechanics<const S: usize>(p: &mut Pairs, mixture: &Mixture, input: &Batc
     let s = sized::<S>(mixture.len());
     let species = &mixture.species()[..s];
     let (masses, diameters) = (&mut p.m[..s], &mut p.diameter[..s]);
+    match input.mass {
+        Some(v) => v.load(k, masses),
+        None => masses.iter_mut().zip(species).for_each(|(m, x)| *m = x.mass),
+    }
+    match input.diameter {
+        Some(v) => v.load(k, diameters),
+        None => diameters.iter_mut().zip(species).for_each(|(sigma, x)| *sigma = x.diameter),
+    }
     let mut ok = true;
     for i in 0..s {
-        let m = input.mass.map_or(species[i].mass, |v| v.get(k, i));
-        let sigma = input.diameter.map_or(species[i].diameter, |v| v.get(k, i));
-        ok &= is_positive(m) & is_positive(sigma);
-        (masses[i], diameters[i]) = (m, sigma);
+        ok &= is_positive(masses[i]) & is_positive(diameters[i]);
     }
     if let Some(a) = input.restitution {
         let a = &a[k * s * s..(k + 1) * s * s];
@@ -525,10 +544,11 @@ fn load_densities<const S: usize>(
         Densities::VolumeFraction(v) => (v, true),
     };
     let (diameter, density) = (&p.diameter[..s], &mut p.n[..s]);
+    v.load(k, density);
     let (mut phi, mut fine, mut any) = (0.0, true, false);
     for i in 0..s {
         let sigma_d = crate::mixture::power_d(d, diameter[i]);
-        let x = v.get(k, i);
+        let x = density[i];
         let n_i = if by_fraction { x / (c * sigma_d) } else { x };
         fine &= is_non_negative(n_i);
         any |= n_i > 0.0;

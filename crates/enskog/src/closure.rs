@@ -149,7 +149,7 @@ impl Workspace {
         self.mass.update(p, th, zeta0, &self.derivatives, &self.nonuniform)?;
         // p = Σ_i p_i (spec §8.2), the partial pressures the mass flux has just evaluated; the same
         // value as transport::momentum::pressure up to rounding.
-        self.pressure = self.mass.partial_pressure.iter().sum();
+        self.pressure = self.mass.partial_pressure[..crate::linalg::sized::<S>(p.s)].iter().sum();
         self.heat.update(p, th, zeta0, &self.mass, &self.derivatives, &self.nonuniform)
     }
 
