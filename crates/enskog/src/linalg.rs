@@ -520,6 +520,24 @@ impl Lu {
         }
     }
 
+    /// [`Lu::factor`], then [`Lu::substitute`] into `b`, for a system solved once (its factors not
+    /// needed afterwards): same verdict and same bits. For n = 2 with one right-hand side the
+    /// factors of [`Lu2`] stay in registers (nothing stored, nothing loaded back) and the matrix held
+    /// is left unfactorised.
+    #[inline(always)]
+    pub fn factor_substitute<const N: usize>(&mut self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
+        if N == 2 && b.cols == 1 {
+            let a: [f64; 4] = self.a.data[..4].try_into().expect("2 × 2");
+            let f = Lu2::factor(a).ok_or(Error::Singular { system })?;
+            let x: &mut [f64; 2] = (&mut b.data[..2]).try_into().expect("2 × 1");
+            *x = f.solve(*x);
+            return Ok(());
+        }
+        self.factor::<N>(system)?;
+        self.substitute::<N>(b);
+        Ok(())
+    }
+
     /// [`Lu::factor`] for the (S − 1) × (S − 1) systems of an S-species kernel (S as in
     /// [`with_size!`], 0: any), the size passed on at compile time.
     #[inline(always)]

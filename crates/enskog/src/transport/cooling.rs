@@ -91,8 +91,7 @@ impl ZetaU {
         let s = sized::<S>(p.s);
         let c = &self.constants;
         let v = &self.rows[..s];
-        self.lu.factor::<S>("first-order cooling rate (e_i)")?;
-        self.lu.substitute::<S>(&mut self.e);
+        self.lu.factor_substitute::<S>(&mut self.e, "first-order cooling rate (e_i)")?;
         let (e, s_i) = (&self.e.as_slice()[..s], &th.s_i[..s]);
         let sum: f64 = v.iter().zip(e).zip(s_i).map(|((v, e), s)| v * e * s * s).sum();
         let zeta_u1 = c.b3 / (p.c.d * n_total * p.temperature) * sum;

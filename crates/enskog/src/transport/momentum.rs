@@ -195,8 +195,7 @@ impl ShearViscosity {
         let kappa_sum = shear_system::<S>(p, th, zeta0, c, lu, r, v, rows, sink);
         let kappa = c.c_kappa * kappa_sum;
         self.bulk = kappa;
-        self.lu.factor::<S>("shear viscosity (η_i^k)")?;
-        self.lu.substitute::<S>(&mut self.kinetic_partial);
+        self.lu.factor_substitute::<S>(&mut self.kinetic_partial, "shear viscosity (η_i^k)")?;
         let eta = &self.kinetic_partial.as_slice()[..s];
         let coll: f64 = v.iter().zip(eta).map(|(v, e)| v * e).sum();
         self.kinetic = eta.iter().sum();
