@@ -371,10 +371,13 @@ impl Batch<'_> {
         status: &mut [Status],
         warm: Option<&mut [f64]>,
     ) -> Vec<(usize, Error)> {
-        let (s, rec) = (self.mixture.len(), Layout::new(self.mixture.len()).len());
+        // The record length at compile time for S > 0 (values holds N whole records, checked by
+        // evaluate_batch, so the exact chunks are all of them).
+        let s = sized::<S>(self.mixture.len());
+        let rec = Layout::new(s).len();
         let mut failures = Vec::new();
         let mut warm_chunks = warm.map(|w| w.chunks_mut(s));
-        for (k, (r, st)) in values.chunks_mut(rec).zip(status.iter_mut()).enumerate() {
+        for (k, (r, st)) in values.chunks_exact_mut(rec).zip(status.iter_mut()).enumerate() {
             let w = warm_chunks.as_mut().and_then(|c| c.next());
             if let Err(e) = self.one_state_sized::<S>(ws, k, r, st, w) {
                 failures.push((k, e));
