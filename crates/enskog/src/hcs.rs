@@ -213,6 +213,9 @@ const fn unordered<const S: usize>(s: usize) -> bool {
 /// ζ_ii ∝ √s_i contributes ζ_ii/2 to ∂ζ_i/∂ln T_i. For larger s it
 /// runs over rows ([`rates_rows`]), whose accumulators stay in registers (the unordered pass, not
 /// unrolled there, cost ≈ +1k instructions per state at s = 5).
+/// Either kernel leaves the Jacobian's column 0 unwritten: the only user with `JAC`, the solver for
+/// s > 2, puts its reference species at position 0, whose u_0 is fixed, and reads J_kl for l ≥ 1
+/// only ([`reduced_matrix`] with r = 0).
 #[inline(always)]
 fn rates_kernel<const S: usize, const JAC: bool>(
     s: usize,
@@ -250,7 +253,7 @@ fn rates_unordered<const S: usize, const JAC: bool>(
         let (z, scale) = (w * c.p, w * c.r);
         zeta[i] = z;
         nu[i] = scale;
-        if JAC {
+        if JAC && i > 0 {
             jac[i * s + i] = 0.5 * z;
         }
     }
@@ -270,10 +273,13 @@ fn rates_unordered<const S: usize, const JAC: bool>(
             if JAC {
                 let h = 0.5 / sum;
                 let (a, b) = (z_ij * h, z_ji * h);
-                jac[i * s + i] += a * si + q_ij;
                 jac[ij] = a * sj - q_ij;
                 jac[j * s + j] += b * sj + q_ji;
-                jac[ji] = b * si - q_ji;
+                // Column 0 (the reference species, i = 0) is not read (see `rates_kernel`).
+                if i > 0 {
+                    jac[i * s + i] += a * si + q_ij;
+                    jac[ji] = b * si - q_ji;
+                }
             }
         }
     }
@@ -310,12 +316,15 @@ fn rates_rows<const S: usize, const JAC: bool>(
             if JAC {
                 let a = z * (0.5 / sum);
                 a_i += a;
-                jac_i[j] = a * sj - wqt;
+                // Column 0 is not read (see `rates_kernel`).
+                if j > 0 {
+                    jac_i[j] = a * sj - wqt;
+                }
             }
         }
         zeta[i] = zeta_i;
         nu[i] = nu_i + q_i;
-        if JAC {
+        if JAC && i > 0 {
             jac_i[i] += si * a_i + q_i;
         }
     }
