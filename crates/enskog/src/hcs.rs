@@ -29,9 +29,10 @@
 //! solution ([`CoolingTables`], kept in [`Thermal`]).
 //!
 //! Density derivatives ([`HcsDerivatives`]): the implicit-function theorem on the same equations,
-//! reduced with the homogeneity of the rates to the (s − 1) × (s − 1) Newton matrix (a scalar for
-//! s = 2: the solver's F′ at its last iterate, rescaled to the solution by the same homogeneity,
-//! [`Thermal::slope`]), with ∂χ_ij/∂n_k through the two-moment form of the contact values (O(s²) instead of O(s³)).
+//! reduced with the homogeneity of the rates to the (s − 1) × (s − 1) Newton matrix: the solver's
+//! at its last iterate, rescaled to the solution by the same homogeneity (the scalar F′ for s = 2,
+//! [`Thermal::slope`]; for s > 2 from the Jacobian of the last evaluation, [`Thermal::newton`]),
+//! with ∂χ_ij/∂n_k through the two-moment form of the contact values (O(s²) instead of O(s³)).
 
 use crate::error::Error;
 use crate::linalg::{Lu, Lu2, Mat, all_finite_short, sized};
@@ -564,6 +565,13 @@ impl Rates {
         }
     }
 
+    /// The Jacobian of the last evaluation (s × s, row-major, column 0 not written).
+    #[inline(always)]
+    fn jac<const S: usize>(&self, s: usize) -> &[f64] {
+        let s = sized::<S>(s);
+        &self.buf[8 * s..8 * s + s * s]
+    }
+
     /// The buffers cut to s = S (see [`RatesView`]), and the iterate, trial point and step.
     #[inline(always)]
     fn view<const S: usize>(&mut self, s: usize) -> (RatesView<'_>, [&mut [f64]; 3]) {
@@ -892,6 +900,12 @@ impl HcsSolver {
             }
         } else if s == 2 {
             self.slope = Binary::new(p, r).eval(1.0).slope();
+        } else if s > 2 {
+            // The Jacobian at γ = 1 for the Newton matrix of `normalise`.
+            self.rates.setup::<S>(p, r);
+            let (mut rates, [g, ..]) = self.rates.view::<S>(s);
+            g.fill(1.0);
+            rates.eval::<S, true>(s, g);
         }
         self.normalise::<S>(p, th, report);
         Ok(())
@@ -961,10 +975,12 @@ impl HcsSolver {
     /// Stops at the first iterate within tolerance whose residual is at round-off or whose predicted
     /// next step (the last step times the ratio of the last two residuals) is below [`SETTLED_STEP`];
     /// otherwise one polishing step with the last factorisation, kept only if it reduces the residual.
-    /// With the quadratic model of the last full Newton step (res_new ≈ c res², c = `contraction`),
-    /// the Jacobian is not evaluated at a trial point where it will not be needed: where convergence is
-    /// predicted, or where one chord step (with the current factorisation, res ≈ c res_trial res) is
-    /// predicted to converge — that step is then taken, and if it fails a fresh Newton step follows.
+    /// Every evaluation includes the Jacobian, so that on a converged exit `rates.jac` is at the
+    /// returned iterate (re-evaluated there if the last trial point was rejected), for the solution's
+    /// Newton matrix ([`Thermal::newton`], see [`HcsSolver::normalise`]). With the quadratic model of
+    /// the last full Newton step (res_new ≈ c res², c = `contraction`), the Jacobian is not factorised
+    /// where one chord step (with the current factorisation, res ≈ c res_trial res) is predicted to
+    /// converge — that step is then taken, and if it fails a fresh Newton step follows.
     /// Returns (converged, iterations, residual).
     fn newton_general<const S: usize>(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
         let s = sized::<S>(p.s);
@@ -981,10 +997,12 @@ impl HcsSolver {
             *g = g_out[rotated(s, r, a)];
         }
         let mut factors = NewtonFactors { lu2: Lu2::default(), lu, rhs };
+        // Whether `rates.jac` is at `g` (false only after a rejected trial point).
+        let mut jac_at_g = true;
         let result = 'solve: {
             let (mut merit, mut res) = rates.eval::<S, true>(s, g);
-            // Whether `rates.jac` is at `g`; c of the last full Newton step (NaN: unknown).
-            let (mut jac_at_g, mut contraction) = (true, f64::NAN);
+            // c of the last full Newton step (NaN: unknown).
+            let mut contraction = f64::NAN;
             let (mut polish, mut settled, mut factored, mut chord) = (false, false, false, false);
             let mut it = 0;
             while it < opts.max_iterations {
@@ -1016,9 +1034,9 @@ impl HcsSolver {
                     }
                     let c_res = contraction * res;
                     let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
-                    let with_jac = !converged && !reuse && !next_chord;
-                    let (m_new, r_new) =
-                        if with_jac { rates.eval::<S, true>(s, trial) } else { rates.eval::<S, false>(s, trial) };
+                    // Every trial point with its Jacobian: the one at the returned iterate is the
+                    // solution's Newton matrix ([`Thermal::newton`]).
+                    let (m_new, r_new) = rates.eval::<S, true>(s, trial);
                     jac_at_g = false;
                     let armijo = m_new <= (1.0 - 1e-4 * lambda) * merit;
                     if armijo || (converged && m_new < merit) {
@@ -1027,7 +1045,7 @@ impl HcsSolver {
                             contraction = r_new / (res * res);
                         }
                         settled = big * r_new <= SETTLED_STEP * res;
-                        (merit, res, jac_at_g, chord) = (m_new, r_new, with_jac, next_chord);
+                        (merit, res, jac_at_g, chord) = (m_new, r_new, true, next_chord);
                         accepted = true;
                         break;
                     }
@@ -1045,6 +1063,10 @@ impl HcsSolver {
             }
             (res <= tol, opts.max_iterations, res)
         };
+        if result.0 && !jac_at_g {
+            // The last trial point was rejected: the Jacobian at the returned iterate.
+            rates.eval::<S, true>(s, g);
+        }
         for (a, g) in g.iter().enumerate() {
             g_out[rotated(s, r, a)] = *g;
         }
@@ -1144,7 +1166,8 @@ impl HcsSolver {
     }
 
     /// γ_i = g_i/Σ_j x_j g_j, T_i = γ_i T, the pair variables in `th`, and ζ⁽⁰⁾ (equal to
-    /// [`cooling_rate`]) from the [`CoolingTables`] of `th`; for s = 2 also [`Thermal::slope`].
+    /// [`cooling_rate`]) from the [`CoolingTables`] of `th`; for s = 2 also [`Thermal::slope`], for
+    /// s > 2 [`Thermal::newton`] from the solver's Jacobian at its last iterate.
     fn normalise<const S: usize>(&mut self, p: &Pairs, th: &mut Thermal, report: SolverReport) {
         let s = sized::<S>(p.s);
         let (g, n) = (&self.g[..s], &p.n[..s]);
@@ -1161,6 +1184,18 @@ impl HcsSolver {
             // The rates are homogeneous of degree ½ in the T_i, and so is F′ in ln T_o: the solver's
             // temperatures T g_k are the solution's times norm.
             th.slope = self.slope / norm.sqrt();
+        } else if s > 2 {
+            // M_ab = J_kl − J_rl (k, l at positions a + 1, b + 1 of the solver's order, r at 0; see
+            // [`reduced_matrix`]), rescaled by the same homogeneity.
+            let m = s - 1;
+            let (jac, newton) = (self.rates.jac::<S>(s), &mut th.newton[..m * m]);
+            let (jac_r, scale) = (&jac[..s], 1.0 / norm.sqrt());
+            for a in 0..m {
+                let jac_k = &jac[(a + 1) * s..(a + 2) * s];
+                for b in 0..m {
+                    newton[a * m + b] = (jac_k[b + 1] - jac_r[b + 1]) * scale;
+                }
+            }
         }
     }
 }
@@ -1197,7 +1232,7 @@ pub struct HcsDerivatives {
     pub dzeta0: Vec<f64>,
     /// The pair tables at the solution in one buffer (one length check per state), in this order:
     /// Z_ij = ζ_ij/(n_j χ_ij) (with the two-moment form of ∂χ/∂n, Z_ij χ_ij), s × s;
-    /// ∂ζ_k/∂ln T_l, s × s; ∂ζ_i/∂n_k (without the two-moment form of ∂χ/∂n; with it the right-hand
+    /// ∂ζ_i/∂n_k (without the two-moment form of ∂χ/∂n; with it the right-hand
     /// sides are formed without this table, see [`reduced_rhs`]), s × s;
     /// V_a,i = Σ_j n_j Z_ij ∂χ_ij/∂X_a, `[a * s + i]`, 2s.
     work: Vec<f64>,
@@ -1214,7 +1249,7 @@ impl HcsDerivatives {
         Self {
             dt: Mat::zeros(s, s),
             dzeta0: vec![0.0; s],
-            work: vec![0.0; 3 * s * s + 2 * s],
+            work: vec![0.0; 2 * s * s + 2 * s],
             rhs: Mat::zeros(m, s),
             lu: Lu::new(m),
         }
@@ -1243,18 +1278,17 @@ impl HcsDerivatives {
         let s = sized::<S>(p.s);
         // r < s (the reference species of the solver); the bound stated so that its rows are known in range.
         let r = th.reference.min(s - 1);
-        // ∂ζ_k/∂ln T_l and Z_ij in one pass over pairs, then ∂ζ_i/∂n_k and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k
-        // (the δ terms D_k from the solver's tables); the part through ∂T_l/∂n_k follows the solve.
+        // Z_ij in one pass over pairs, then ∂ζ_i/∂n_k and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k (the δ terms D_k
+        // from the solver's tables); the part through ∂T_l/∂n_k follows the solve.
         let tables = &th.cooling;
         let Self { dt, dzeta0, work, rhs, lu } = self;
-        let (z, rest) = work[..3 * s * s + 2 * s].split_at_mut(s * s);
-        let (jt, rest) = rest.split_at_mut(s * s);
+        let (z, rest) = work[..2 * s * s + 2 * s].split_at_mut(s * s);
         let (jn, v) = rest.split_at_mut(s * s);
         let (dzeta0, rhs_v) = (&mut dzeta0[..s], &mut rhs.as_mut_slice()[..(s - 1) * s]);
         dzeta0.copy_from_slice(tables.delta::<S>(s));
         match p.contact.moment_factors() {
             Some(f) => {
-                solution_tables::<S, true>(p, th, Some(f), z, jt, v);
+                solution_tables::<S, true>(p, th, Some(f), z, v);
                 let h = tables.h;
                 let (g0, g1) = (&f.weight[0][..s], &f.weight[1][..s]);
                 // ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_a V_a,i w_a,k (`z` holds Z_ik χ_ik), straight into the
@@ -1265,26 +1299,26 @@ impl HcsDerivatives {
                 }
             }
             None => {
-                solution_tables::<S, false>(p, th, None, z, jt, v);
+                solution_tables::<S, false>(p, th, None, z, v);
                 density_jacobians::<S>(p, z, tables.q::<S>(s), v, jn, dzeta0);
                 reduced_rhs::<S, false>(s, r, jn, (&[], &[], &[]), rhs_v);
             }
         }
-        Self::solve_reduced::<S>(p, th, r, jt, rhs, lu, dt)?;
+        Self::solve_reduced::<S>(p, th, r, rhs, lu, dt)?;
         cooling_rate_derivatives::<S>(s, (tables.pre, tables.n_total), zeta0, dt, tables.rsum::<S>(s), dzeta0);
         Ok(())
     }
 
     /// The reduced system of [`HcsDerivatives::update`] (its right-hand sides in `rhs`,
     /// see [`reduced_rhs`]) and ∂T_l/∂n_j = T_l (a_j + v_lj) into `dt`. Row a of the reduced system
-    /// is species l = a + [a ≥ r]; its solution v_lj goes straight into row l of `dt`: for s = 2 by
-    /// the scalar M = [`Thermal::slope`], for s = 3 by the 2 × 2 [`Lu2`] (the factorisation of
+    /// is species l = (r + a + 1) mod s (the solver's cyclic order, as its Newton matrix
+    /// [`Thermal::newton`]); its solution v_lj goes straight into row l of `dt`: for s = 2 by the
+    /// scalar M = [`Thermal::slope`], for s = 3 by the 2 × 2 [`Lu2`] (the factorisation of
     /// `Lu::factor_2x2` in registers), otherwise by [`Lu`].
     fn solve_reduced<const S: usize>(
         p: &Pairs,
         th: &Thermal,
         r: usize,
-        jt: &[f64],
         rhs_mat: &mut Mat,
         lu: &mut Lu,
         dt: &mut Mat,
@@ -1294,9 +1328,8 @@ impl HcsDerivatives {
         let m = s - 1;
         // r < s (the reference species); the bound stated so that every index below is known in range.
         let r = r.min(m);
-        let row = |a: usize| a + usize::from(a >= r);
+        let row = |a: usize| rotated(s, r, a + 1);
         let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
-        let jt = &jt[..s * s];
         let dt = &mut dt.as_mut_slice()[..s * s];
         let rhs = &rhs_mat.as_mut_slice()[..m * s];
         if m == 1 {
@@ -1312,8 +1345,8 @@ impl HcsDerivatives {
                 dt[row(0) * s + j] = rhs[j] * inv;
             }
         } else if m == 2 {
-            let mut a = [0.0; 4];
-            reduced_matrix::<S>(s, jt, r, &mut a);
+            let a = &th.newton[..4];
+            let a = [a[0], a[1], a[2], a[3]];
             let lu = Lu2::factor(a).ok_or(Error::Singular { system: SYSTEM })?;
             for j in 0..s {
                 let v = lu.solve([rhs[j], rhs[s + j]]);
@@ -1322,7 +1355,7 @@ impl HcsDerivatives {
                 }
             }
         } else if m > 2 {
-            reduced_matrix::<S>(s, jt, r, lu.matrix().as_mut_slice());
+            lu.matrix().as_mut_slice()[..m * m].copy_from_slice(&th.newton[..m * m]);
             lu.factor_reduced::<S>(SYSTEM)?;
             lu.substitute_reduced::<S>(rhs_mat);
             let v = &rhs_mat.as_slice()[..m * s];
@@ -1400,8 +1433,8 @@ fn temperature_derivatives_by_rows(s: usize, r: usize, t: f64, n: &[f64], t_i: &
 }
 
 /// The right-hand sides of the reduced system of [`HcsDerivatives::update`],
-/// d_kj = ∂ζ_r/∂n_j − ∂ζ_k/∂n_j for the rows k ≠ r (row a: k = a, shifted past r) into the
-/// (s − 1) × s `out`.
+/// d_kj = ∂ζ_r/∂n_j − ∂ζ_k/∂n_j for the rows k ≠ r (row a: k = (r + a + 1) mod s, the order of
+/// [`Thermal::newton`]) into the (s − 1) × s `out`.
 /// Without `RANK2`, `base` is the s × s table ∂ζ_i/∂n_j; with it, `base` holds Z_ij χ_ij and
 /// ∂ζ_i/∂n_j = Z_ij χ_ij + Σ_a V_a,i w_a,j (the two-moment form, `rank2` = (V, w_0, w_1)), so that
 /// d_kj = (Z_rj χ_rj − Z_kj χ_kj) + Σ_a (V_a,r − V_a,k) w_a,j without the s × s table.
@@ -1418,7 +1451,7 @@ fn reduced_rhs<const S: usize, const RANK2: bool>(
     let (base, rhs) = (&base[..s * s], &mut out[..m * s]);
     let base_r = &base[r * s..(r + 1) * s];
     for a in 0..m {
-        let k = a + usize::from(a >= r);
+        let k = rotated(s, r, a + 1);
         let base_k = &base[k * s..(k + 1) * s];
         let row = &mut rhs[a * s..(a + 1) * s];
         let (v, g0, g1) = if RANK2 { (&rank2.0[..2 * s], &rank2.1[..s], &rank2.2[..s]) } else { rank2 };
@@ -1435,63 +1468,44 @@ fn reduced_rhs<const S: usize, const RANK2: bool>(
 
 /// The pair tables at the solution (`th`) for [`HcsDerivatives::update`], over ordered pairs:
 /// Z_ij = (2B/d) σ_ij^(d−1) ε_ij w_ij [2 − ε_ij(1 + t_ij)] = ζ_ij/(n_j χ_ij) (with `FACT`, Z_ij χ_ij) into
-/// `z` and, for s > 2, the
-/// Jacobian ∂ζ_k/∂ln T_l into `jt` (as in [`rates_kernel`]; for s = 2 the one entry of the Newton matrix
-/// is [`Thermal::slope`]), with `FACT` (the two-moment form
-/// ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k of `f`) also V_a,i = Σ_j n_j Z_ij F_a,ij into `v`. The tables of
-/// ∂ζ⁽⁰⁾/∂n_k are the solver's [`CoolingTables`].
+/// `z` and, with `FACT` (the two-moment form ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k of `f`), also
+/// V_a,i = Σ_j n_j Z_ij F_a,ij into `v`. The Newton matrix is the solver's ([`Thermal::slope`],
+/// [`Thermal::newton`]), and so are the tables of ∂ζ⁽⁰⁾/∂n_k ([`CoolingTables`]).
 #[inline(always)]
 fn solution_tables<const S: usize, const FACT: bool>(
     p: &Pairs,
     th: &Thermal,
     f: Option<crate::contact::MomentFactors<'_>>,
     z: &mut [f64],
-    jt: &mut [f64],
     v: &mut [f64],
 ) {
     let s = sized::<S>(p.s);
-    // For s = 2 the Newton matrix is the solver's (Thermal::slope).
-    let jac = s > 2;
     let k = 2.0 * p.c.b / p.c.d;
-    let (n, s_i, chi) = (&p.n[..s], &th.s_i[..s], &p.chi[..s * s]);
+    let (n, chi) = (&p.n[..s], &p.chi[..s * s]);
     let (sigma_dm1, eps, w, t) = (&p.sigma_dm1[..s * s], &p.eps[..s * s], &th.w[..s * s], &th.t[..s * s]);
-    let (z, jt, v) = (&mut z[..s * s], &mut jt[..s * s], &mut v[..2 * s]);
+    let (z, v) = (&mut z[..s * s], &mut v[..2 * s]);
     let (f0, f1): (&[f64], &[f64]) = match f {
         Some(f) if FACT => (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]),
         _ => (&[], &[]),
     };
     for i in 0..s {
-        let si = s_i[i];
         let range = i * s..(i + 1) * s;
         let (w_i, t_i, e_i, sd_i, chi_i) =
             (&w[range.clone()], &t[range.clone()], &eps[range.clone()], &sigma_dm1[range.clone()], &chi[range.clone()]);
-        let (z_i, jt_i) = (&mut z[range.clone()], &mut jt[range.clone()]);
-        // The diagonal term σ_i Σ_j a_ij + Σ_j wQt_ij as in `rates_rows`.
-        let (mut a_i, mut q_i, mut v0, mut v1) = (0.0, 0.0, 0.0, 0.0);
+        let z_i = &mut z[range];
+        let (mut v0, mut v1) = (0.0, 0.0);
         for j in 0..s {
-            let (w, e, sj) = (w_i[j], e_i[j], s_i[j]);
-            // c0 w with c0 = (2B/d) σ^(d−1) ε, and the parts of ∂ζ_ij/∂ln T of rates_kernel.
-            let c0w = k * sd_i[j] * e * w;
-            let et = e * t_i[j];
-            let zz = c0w * (2.0 - e - et);
+            let e = e_i[j];
+            // c0 w with c0 = (2B/d) σ^(d−1) ε.
+            let c0w = k * sd_i[j] * e * w_i[j];
+            let zz = c0w * (2.0 - e - e * t_i[j]);
             // Z_ij, or with the two-moment form Z_ij χ_ij (see `reduced_rhs`).
             z_i[j] = if FACT { zz * chi_i[j] } else { zz };
-            let nchi = n[j] * chi_i[j];
-            let (zeta, wqt) = (nchi * zz, nchi * c0w * et);
-            let a = zeta * (0.5 / (si + sj));
-            a_i += a;
-            q_i += wqt;
-            if jac {
-                jt_i[j] = a * sj - wqt;
-            }
             if FACT {
                 let nz = n[j] * zz;
                 v0 += nz * f0[i * s + j];
                 v1 += nz * f1[i * s + j];
             }
-        }
-        if jac {
-            jt_i[i] += si * a_i + q_i;
         }
         if FACT {
             v[i] = v0;

@@ -234,6 +234,11 @@ pub struct Thermal {
     /// abundant species, o the other), left by the HCS solver from its last evaluation and read by
     /// [`crate::hcs::HcsDerivatives`]; NaN until then.
     pub slope: f64,
+    /// For s > 2: the Newton matrix M_ab = ∂(ζ_k − ζ_r)/∂ln T_l at these temperatures, row-major
+    /// (s − 1) × (s − 1), in the solver's cyclic order from r: row a is species k = (r + a + 1) mod s,
+    /// column b species l = (r + b + 1) mod s; left by the HCS solver from the Jacobian of its last
+    /// evaluation (rescaled by homogeneity) and read by [`crate::hcs::HcsDerivatives`].
+    pub newton: Vec<f64>,
     /// The reference species r of the HCS equations ([`Pairs::most_abundant`]), left by the HCS
     /// solver for [`crate::hcs::HcsDerivatives`].
     pub reference: usize,
@@ -249,6 +254,7 @@ impl Thermal {
             w: vec![0.0; s * s],
             cooling: CoolingTables::new(s),
             slope: f64::NAN,
+            newton: vec![f64::NAN; (s.max(2) - 1).pow(2)],
             reference: 0,
         }
     }
