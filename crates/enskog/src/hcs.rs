@@ -556,6 +556,7 @@ impl Rates {
 
     /// The per-state coefficients of the state in `p`, the species in the cyclic order that starts
     /// at the reference species `r` (position a: species (r + a) mod s, see [`rate_coefficients`]).
+    #[inline(always)]
     fn setup<const S: usize>(&mut self, p: &Pairs, r: usize) {
         let s = sized::<S>(p.s);
         rate_coefficients::<S>(p, r, &mut self.coef);
