@@ -23,7 +23,8 @@
 //! Tolerance: every residual ζ_k − ζ_r is measured against the size of the terms that make up ζ_k
 //! (at least the collision frequency ν_k = (2B/d) Σ_j n_j χ_kj σ_kj^(d−1) w_kj of the species
 //! involved) — relative, unit-free, and above round-off even for extreme mass or size ratios. The
-//! reported residual is always that of an evaluation at the returned temperatures.
+//! reported residual is that of an evaluation at the returned temperatures, or, for s = 2, a bound
+//! of it by Taylor's theorem where the last step is not evaluated ([`BinaryRates::final_step`]).
 //!
 //! ζ⁽⁰⁾ and the pair sums of its density derivatives come from one pass over unordered pairs at the
 //! solution ([`CoolingTables`], kept in [`Thermal`]).
@@ -76,7 +77,8 @@ pub struct SolverReport {
     pub method: SolverMethod,
     /// Total iterations over all methods tried.
     pub iterations: usize,
-    /// Final scaled residual max_k |ζ_k − ζ_r| / max(ν_k, ν_r).
+    /// Final scaled residual max_k |ζ_k − ζ_r| / max(ν_k, ν_r) (or a rigorous bound of it, see the
+    /// module documentation).
     pub residual: f64,
     /// Whether the residual met the tolerance.
     pub converged: bool,
@@ -750,9 +752,9 @@ impl BinaryRates {
     /// evaluated in the sum q_or + q_ro (shared with F′) as
     /// F″ = ζ_oo/4 + φ(1−φ)(ζ_or − ζ_ro) + 2φ(q_or + q_ro) + (q_ro − q_or),
     /// F‴ = ζ_oo/8 + (φ − 3φ·φ(1−φ))(ζ_or − ζ_ro) + (1 − 3φ·φ)(q_or + q_ro) + 2·3φ q_ro.
-    /// Not finite where F′ = 0.
+    /// Not finite where F′ = 0. Returned with (F′, F″, F‴) for [`BinaryRates::final_step`].
     #[inline(always)]
-    fn step(&self) -> f64 {
+    fn step(&self) -> (f64, [f64; 3]) {
         let (phi, dz, q_or, q_ro) = (self.s_o * (0.5 / self.sum), self.dz, self.q_or, self.q_ro);
         let (qs, phi1, phi3) = (q_or + q_ro, phi * (1.0 - phi), 3.0 * phi);
         let df = self.slope();
@@ -761,11 +763,33 @@ impl BinaryRates {
         let newton = -self.f / df;
         let l2 = newton * d2f / df;
         let l3 = newton * newton * d3f / df;
-        if l2.abs() <= 1.0 && l3.abs() <= 1.0 {
+        let step = if l2.abs() <= 1.0 && l3.abs() <= 1.0 {
             newton * (1.0 + 0.5 * l2) / (1.0 + l2 + l3 * (1.0 / 6.0))
         } else {
             newton
-        }
+        };
+        (step, [df, d2f, d3f])
+    }
+
+    /// For a step δ in u from these rates (with `d` = (F′, F″, F‴) here), a bound on the scaled
+    /// residual at u + δ and F′ there, by Taylor's theorem without evaluating at u + δ; None unless
+    /// the remainder of F′ is below its round-off, |F⁗| |δ|³/6 ≤ ε |F′|. Every term of F = ζ_o − ζ_r
+    /// that varies with u (ζ_oo, w P and w Q t of the cross pairs) is e^g(u) with g′ = ψ/2 + b,
+    /// b ∈ {−1, 0, ½, 1}, ψ = s_o/(s_r + s_o) ∈ [0, 1] (ψ′ = ψ(1 − ψ)), so that |g′| ≤ 3/2, |g″| ≤ 1/8,
+    /// |g‴| ≤ 1/20, |g⁗| ≤ 1/8 and |(e^g)⁗| = e^g |g′⁴ + 6g′²g″ + 4g′g‴ + 3g″² + g⁗| ≤ 7.2 e^g; each
+    /// term is at most its part of ν_o + ν_r ≤ 2 max(ν_o, ν_r), hence |F⁗| ≤ 16 max(ν_o, ν_r) (with
+    /// the e^{3|δ|/2} of the step in the margin). Then |F(u + δ)| ≤ |F + δF′ + δ²F″/2 + δ³F‴/6| +
+    /// 16 max(ν_o, ν_r) δ⁴/24, F′(u + δ) = F′ + δF″ + δ²F‴/2 to round-off, and the scale at u + δ is
+    /// at least e^{−3|δ|/2} ≥ 1/(1 + 2|δ|) of this one.
+    #[inline(always)]
+    fn final_step(&self, delta: f64, [df, d2f, d3f]: [f64; 3]) -> Option<(f64, f64)> {
+        let d = delta.abs();
+        let r3 = 16.0 * self.scale * (d * d * d);
+        (r3 <= 6.0 * f64::EPSILON * df.abs()).then(|| {
+            let model = self.f + delta * (df + delta * (0.5 * d2f + delta * (d3f * (1.0 / 6.0))));
+            let bound = (model.abs() + r3 * d * (1.0 / 24.0)) / self.scale * (1.0 + 2.0 * d);
+            (bound, df + delta * (d2f + 0.5 * delta * d3f))
+        })
     }
 }
 
@@ -922,7 +946,10 @@ impl HcsSolver {
     /// order 4 ([`BinaryRates::step`]; steps ≤ 2 in u, Armijo backtracking on the scaled residual;
     /// stopping and polishing as in [`HcsSolver::newton_general`], the polishing step with the
     /// current derivatives, which are nearly free here). From γ = 1 on the benchmark workload this
-    /// takes 2 steps (3 evaluations) where Halley's cubic method took 2.6 (3.6).
+    /// takes 2 steps (3 evaluations) where Halley's cubic method took 2.6 (3.6). A step whose Taylor
+    /// bound ([`BinaryRates::final_step`]) puts the residual at u + δ at round-off (≤ 1e-15 and the
+    /// tolerance) is the last and is not evaluated: the returned residual is that bound and F′ the
+    /// Taylor value (about half of the benchmark states, whose second step is |δ| ≲ 3e-6).
     fn newton_binary(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
         // g_r = 1 on entry (see `solve_sized`, `bracket`, `continuation`); g_o = x on exit.
         let o = 1 - r;
@@ -938,9 +965,17 @@ impl HcsSolver {
                     break 'solve (true, it, res);
                 }
                 // Householder's step of order 4 in u_o (the derivatives are nearly free here).
-                let step = e.step();
+                let (step, d) = e.step();
                 if !step.is_finite() {
                     break 'solve (converged, it, res);
+                }
+                // A last step that Taylor's theorem proves to reach round-off is not evaluated.
+                if let Some((bound, slope)) = e.final_step(step, d)
+                    && bound <= 1e-15
+                    && bound <= opts.tolerance
+                {
+                    (self.g[o], self.slope) = (x * exp_step::<true>(step), slope);
+                    return (true, it + 1, bound);
                 }
                 let big = step.abs();
                 let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
