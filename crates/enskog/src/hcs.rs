@@ -610,13 +610,24 @@ impl RatesView<'_> {
     #[inline(always)]
     fn eval<const S: usize, const JAC: bool>(&mut self, s: usize, g: &[f64]) -> (f64, f64) {
         let s = sized::<S>(s);
-        let (g, tm, s2, u) = (&g[..s], &self.tm[..s], &mut self.s2[..s], &mut self.u[..s]);
+        // σ_k, 1/σ_k and ν_k are read within this evaluation only: for a compile-time s ≤ 3 (the
+        // unordered kernel) in a local array, which the unrolled code keeps in registers, otherwise
+        // in the buffers (local arrays measured +144 at s = 5).
+        let mut local = [0.0; 9];
+        let (s2, u, nu) = if S > 0 && unordered::<S>(s) {
+            let (s2, rest) = local.split_at_mut(3);
+            let (u, nu) = rest.split_at_mut(3);
+            (&mut s2[..s], &mut u[..s], &mut nu[..s])
+        } else {
+            (&mut self.s2[..s], &mut self.u[..s], &mut self.nu[..s])
+        };
+        let (g, tm) = (&g[..s], &self.tm[..s]);
         for k in 0..s {
             s2[k] = tm[k] * g[k];
             u[k] = 1.0 / s2[k];
         }
-        rates_kernel::<S, JAC>(s, self.coef, s2, u, self.zeta, self.nu, self.jac);
-        let (zeta, nu) = (&self.zeta[..s], &self.nu[..s]);
+        rates_kernel::<S, JAC>(s, self.coef, s2, u, self.zeta, nu, self.jac);
+        let zeta = &self.zeta[..s];
         let (mut sq, mut mx) = (0.0, 0.0f64);
         for k in 1..s {
             let f = (zeta[k] - zeta[0]) / larger(nu[k], nu[0]);
