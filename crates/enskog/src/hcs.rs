@@ -218,7 +218,7 @@ const fn unordered<const S: usize>(s: usize) -> bool {
 /// unrolled there, cost ≈ +1k instructions per state at s = 5).
 /// Either kernel leaves the Jacobian's column 0 unwritten: the only user with `JAC`, the solver for
 /// s > 2, puts its reference species at position 0, whose u_0 is fixed, and reads J_kl for l ≥ 1
-/// only ([`reduced_matrix`] with r = 0).
+/// only ([`newton_matrix`]).
 #[inline(always)]
 fn rates_kernel<const S: usize, const JAC: bool>(
     s: usize,
@@ -513,20 +513,19 @@ fn exp_step<const QUARTIC: bool>(x: f64) -> f64 {
 /// i.e. when a polishing step would change the γ_i by less than this relative amount.
 pub const SETTLED_STEP: f64 = 1e-13;
 
-/// The reduced matrix M_ab = J_kl − J_rl (k = a, l = b shifted past r) of a row-major s × s matrix J,
-/// into the row-major (s − 1) × (s − 1) `out`: the equations ζ_k − ζ_r = 0 in the unknowns u_l, l ≠ r.
+/// The reduced matrix M_ab = J_kl − J_0l (k = a + 1, l = b + 1) of the solver's Jacobian `jac`
+/// (s × s, row-major, column 0 not read; the reference species at position 0), times `scale`, into
+/// the row-major (s − 1) × (s − 1) `out`: the equations ζ_k − ζ_0 = 0 in the unknowns u_l, l ≠ 0.
 #[inline(always)]
-fn reduced_matrix<const S: usize>(s: usize, jac: &[f64], r: usize, out: &mut [f64]) {
+fn newton_matrix<const S: usize>(s: usize, jac: &[f64], scale: f64, out: &mut [f64]) {
     let s = sized::<S>(s);
     let m = s - 1;
     let (jac, out) = (&jac[..s * s], &mut out[..m * m]);
-    let jac_r = &jac[r * s..(r + 1) * s];
+    let jac_r = &jac[..s];
     for a in 0..m {
-        let k = a + usize::from(a >= r);
-        let (jac_k, row) = (&jac[k * s..(k + 1) * s], &mut out[a * m..(a + 1) * m]);
+        let jac_k = &jac[(a + 1) * s..(a + 2) * s];
         for b in 0..m {
-            let l = b + usize::from(b >= r);
-            row[b] = jac_k[l] - jac_r[l];
+            out[a * m + b] = (jac_k[b + 1] - jac_r[b + 1]) * scale;
         }
     }
 }
@@ -649,7 +648,7 @@ struct NewtonFactors<'a> {
 /// Newton direction from the last evaluation in `rates` into `step`, for s > 2 (the species in the
 /// order of [`Rates::setup`], the reference r at position 0, whose u_r = 0 is fixed: step_0 = 0);
 /// false if singular. The s − 1 equations are ζ_k − ζ_r = 0 (k = 1 … s − 1) in the unknowns u_l
-/// (l = 1 … s − 1), with the reduced matrix of [`reduced_matrix`] (r = 0) and the right-hand sides
+/// (l = 1 … s − 1), with the reduced matrix of [`newton_matrix`] and the right-hand sides
 /// ζ_r − ζ_k. With `refactor` false, the factorisation of the previous call is reused (a
 /// simplified-Newton step, for the polishing and chord steps only: there the previous Jacobian is
 /// within the last step size of the current one, so the step still reaches round-off). Either
@@ -668,7 +667,7 @@ fn direction<const S: usize>(
     if m == 2 {
         if refactor {
             let mut a = [0.0; 4];
-            reduced_matrix::<S>(s, jac, 0, &mut a);
+            newton_matrix::<S>(s, jac, 1.0, &mut a);
             match Lu2::factor(a) {
                 Some(lu2) => f.lu2 = lu2,
                 None => return false,
@@ -686,7 +685,7 @@ fn direction<const S: usize>(
         *b = zeta[0] - zeta[a + 1];
     }
     if refactor {
-        reduced_matrix::<S>(s, jac, 0, f.lu.matrix().as_mut_slice());
+        newton_matrix::<S>(s, jac, 1.0, f.lu.matrix().as_mut_slice());
         if f.lu.factor_reduced::<S>("HCS Newton").is_err() {
             return false;
         }
@@ -1232,17 +1231,9 @@ impl HcsSolver {
             // temperatures T g_k are the solution's times norm.
             th.slope = self.slope / norm.sqrt();
         } else if s > 2 {
-            // M_ab = J_kl − J_rl (k, l at positions a + 1, b + 1 of the solver's order, r at 0; see
-            // [`reduced_matrix`]), rescaled by the same homogeneity.
-            let m = s - 1;
-            let (jac, newton) = (self.rates.jac::<S>(s), &mut th.newton[..m * m]);
-            let (jac_r, scale) = (&jac[..s], 1.0 / norm.sqrt());
-            for a in 0..m {
-                let jac_k = &jac[(a + 1) * s..(a + 2) * s];
-                for b in 0..m {
-                    newton[a * m + b] = (jac_k[b + 1] - jac_r[b + 1]) * scale;
-                }
-            }
+            // M_ab = J_kl − J_rl (k, l at positions a + 1, b + 1 of the solver's order, r at 0),
+            // rescaled by the same homogeneity.
+            newton_matrix::<S>(s, self.rates.jac::<S>(s), 1.0 / norm.sqrt(), &mut th.newton);
         }
     }
 }
