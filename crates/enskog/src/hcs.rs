@@ -523,9 +523,9 @@ fn newton_matrix<const S: usize>(s: usize, jac: &[f64], scale: f64, out: &mut [f
     let (jac, out) = (&jac[..s * s], &mut out[..m * m]);
     let jac_r = &jac[..s];
     for a in 0..m {
-        let jac_k = &jac[(a + 1) * s..(a + 2) * s];
+        let (jac_k, row) = (&jac[(a + 1) * s..(a + 2) * s], &mut out[a * m..(a + 1) * m]);
         for b in 0..m {
-            out[a * m + b] = (jac_k[b + 1] - jac_r[b + 1]) * scale;
+            row[b] = (jac_k[b + 1] - jac_r[b + 1]) * scale;
         }
     }
 }
