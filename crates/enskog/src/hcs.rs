@@ -23,15 +23,17 @@
 //! Tolerance: every residual ζ_k − ζ_r is measured against the size of the terms that make up ζ_k
 //! (at least the collision frequency ν_k = (2B/d) Σ_j n_j χ_kj σ_kj^(d−1) w_kj of the species
 //! involved) — relative, unit-free, and above round-off even for extreme mass or size ratios. The
-//! reported residual is always that of an evaluation at the returned temperatures.
+//! reported residual is that of an evaluation at the returned temperatures, or, for s = 2, a bound
+//! of it by Taylor's theorem where the last step is not evaluated ([`BinaryRates::final_step`]).
 //!
 //! ζ⁽⁰⁾ and the pair sums of its density derivatives come from one pass over unordered pairs at the
 //! solution ([`CoolingTables`], kept in [`Thermal`]).
 //!
 //! Density derivatives ([`HcsDerivatives`]): the implicit-function theorem on the same equations,
-//! reduced with the homogeneity of the rates to the (s − 1) × (s − 1) Newton matrix (a scalar for
-//! s = 2: the solver's F′ at its last iterate, rescaled to the solution by the same homogeneity,
-//! [`Thermal::slope`]), with ∂χ_ij/∂n_k through the two-moment form of the contact values (O(s²) instead of O(s³)).
+//! reduced with the homogeneity of the rates to the (s − 1) × (s − 1) Newton matrix: the solver's
+//! at its last iterate, rescaled to the solution by the same homogeneity (the scalar F′ for s = 2,
+//! [`Thermal::slope`]; for s > 2 from the Jacobian of the last evaluation, [`Thermal::newton`]),
+//! with ∂χ_ij/∂n_k through the two-moment form of the contact values (O(s²) instead of O(s³)).
 
 use crate::error::Error;
 use crate::linalg::{Lu, Lu2, Mat, all_finite_short, sized};
@@ -75,7 +77,8 @@ pub struct SolverReport {
     pub method: SolverMethod,
     /// Total iterations over all methods tried.
     pub iterations: usize,
-    /// Final scaled residual max_k |ζ_k − ζ_r| / max(ν_k, ν_r).
+    /// Final scaled residual max_k |ζ_k − ζ_r| / max(ν_k, ν_r) (or a rigorous bound of it, see the
+    /// module documentation).
     pub residual: f64,
     /// Whether the residual met the tolerance.
     pub converged: bool,
@@ -213,6 +216,9 @@ const fn unordered<const S: usize>(s: usize) -> bool {
 /// ζ_ii ∝ √s_i contributes ζ_ii/2 to ∂ζ_i/∂ln T_i. For larger s it
 /// runs over rows ([`rates_rows`]), whose accumulators stay in registers (the unordered pass, not
 /// unrolled there, cost ≈ +1k instructions per state at s = 5).
+/// Either kernel leaves the Jacobian's column 0 unwritten: the only user with `JAC`, the solver for
+/// s > 2, puts its reference species at position 0, whose u_0 is fixed, and reads J_kl for l ≥ 1
+/// only ([`newton_matrix`]).
 #[inline(always)]
 fn rates_kernel<const S: usize, const JAC: bool>(
     s: usize,
@@ -250,7 +256,7 @@ fn rates_unordered<const S: usize, const JAC: bool>(
         let (z, scale) = (w * c.p, w * c.r);
         zeta[i] = z;
         nu[i] = scale;
-        if JAC {
+        if JAC && i > 0 {
             jac[i * s + i] = 0.5 * z;
         }
     }
@@ -270,10 +276,13 @@ fn rates_unordered<const S: usize, const JAC: bool>(
             if JAC {
                 let h = 0.5 / sum;
                 let (a, b) = (z_ij * h, z_ji * h);
-                jac[i * s + i] += a * si + q_ij;
                 jac[ij] = a * sj - q_ij;
                 jac[j * s + j] += b * sj + q_ji;
-                jac[ji] = b * si - q_ji;
+                // Column 0 (the reference species, i = 0) is not read (see `rates_kernel`).
+                if i > 0 {
+                    jac[i * s + i] += a * si + q_ij;
+                    jac[ji] = b * si - q_ji;
+                }
             }
         }
     }
@@ -310,12 +319,15 @@ fn rates_rows<const S: usize, const JAC: bool>(
             if JAC {
                 let a = z * (0.5 / sum);
                 a_i += a;
-                jac_i[j] = a * sj - wqt;
+                // Column 0 is not read (see `rates_kernel`).
+                if j > 0 {
+                    jac_i[j] = a * sj - wqt;
+                }
             }
         }
         zeta[i] = zeta_i;
         nu[i] = nu_i + q_i;
-        if JAC {
+        if JAC && i > 0 {
             jac_i[i] += si * a_i + q_i;
         }
     }
@@ -501,20 +513,19 @@ fn exp_step<const QUARTIC: bool>(x: f64) -> f64 {
 /// i.e. when a polishing step would change the γ_i by less than this relative amount.
 pub const SETTLED_STEP: f64 = 1e-13;
 
-/// The reduced matrix M_ab = J_kl − J_rl (k = a, l = b shifted past r) of a row-major s × s matrix J,
-/// into the row-major (s − 1) × (s − 1) `out`: the equations ζ_k − ζ_r = 0 in the unknowns u_l, l ≠ r.
+/// The reduced matrix M_ab = J_kl − J_0l (k = a + 1, l = b + 1) of the solver's Jacobian `jac`
+/// (s × s, row-major, column 0 not read; the reference species at position 0), times `scale`, into
+/// the row-major (s − 1) × (s − 1) `out`: the equations ζ_k − ζ_0 = 0 in the unknowns u_l, l ≠ 0.
 #[inline(always)]
-fn reduced_matrix<const S: usize>(s: usize, jac: &[f64], r: usize, out: &mut [f64]) {
+fn newton_matrix<const S: usize>(s: usize, jac: &[f64], scale: f64, out: &mut [f64]) {
     let s = sized::<S>(s);
     let m = s - 1;
     let (jac, out) = (&jac[..s * s], &mut out[..m * m]);
-    let jac_r = &jac[r * s..(r + 1) * s];
+    let jac_r = &jac[..s];
     for a in 0..m {
-        let k = a + usize::from(a >= r);
-        let (jac_k, row) = (&jac[k * s..(k + 1) * s], &mut out[a * m..(a + 1) * m]);
+        let (jac_k, row) = (&jac[(a + 1) * s..(a + 2) * s], &mut out[a * m..(a + 1) * m]);
         for b in 0..m {
-            let l = b + usize::from(b >= r);
-            row[b] = jac_k[l] - jac_r[l];
+            row[b] = (jac_k[b + 1] - jac_r[b + 1]) * scale;
         }
     }
 }
@@ -546,6 +557,7 @@ impl Rates {
 
     /// The per-state coefficients of the state in `p`, the species in the cyclic order that starts
     /// at the reference species `r` (position a: species (r + a) mod s, see [`rate_coefficients`]).
+    #[inline(always)]
     fn setup<const S: usize>(&mut self, p: &Pairs, r: usize) {
         let s = sized::<S>(p.s);
         rate_coefficients::<S>(p, r, &mut self.coef);
@@ -553,6 +565,13 @@ impl Rates {
         for (a, tm) in self.buf[..s].iter_mut().enumerate() {
             *tm = 2.0 * p.temperature / m[rotated(s, r, a)];
         }
+    }
+
+    /// The Jacobian of the last evaluation (s × s, row-major, column 0 not written).
+    #[inline(always)]
+    fn jac<const S: usize>(&self, s: usize) -> &[f64] {
+        let s = sized::<S>(s);
+        &self.buf[8 * s..8 * s + s * s]
     }
 
     /// The buffers cut to s = S (see [`RatesView`]), and the iterate, trial point and step.
@@ -590,13 +609,24 @@ impl RatesView<'_> {
     #[inline(always)]
     fn eval<const S: usize, const JAC: bool>(&mut self, s: usize, g: &[f64]) -> (f64, f64) {
         let s = sized::<S>(s);
-        let (g, tm, s2, u) = (&g[..s], &self.tm[..s], &mut self.s2[..s], &mut self.u[..s]);
+        // σ_k, 1/σ_k and ν_k are read within this evaluation only: for a compile-time s ≤ 3 (the
+        // unordered kernel) in a local array, which the unrolled code keeps in registers, otherwise
+        // in the buffers (local arrays measured +144 at s = 5).
+        let mut local = [0.0; 9];
+        let (s2, u, nu) = if S > 0 && unordered::<S>(s) {
+            let (s2, rest) = local.split_at_mut(3);
+            let (u, nu) = rest.split_at_mut(3);
+            (&mut s2[..s], &mut u[..s], &mut nu[..s])
+        } else {
+            (&mut self.s2[..s], &mut self.u[..s], &mut self.nu[..s])
+        };
+        let (g, tm) = (&g[..s], &self.tm[..s]);
         for k in 0..s {
             s2[k] = tm[k] * g[k];
             u[k] = 1.0 / s2[k];
         }
-        rates_kernel::<S, JAC>(s, self.coef, s2, u, self.zeta, self.nu, self.jac);
-        let (zeta, nu) = (&self.zeta[..s], &self.nu[..s]);
+        rates_kernel::<S, JAC>(s, self.coef, s2, u, self.zeta, nu, self.jac);
+        let zeta = &self.zeta[..s];
         let (mut sq, mut mx) = (0.0, 0.0f64);
         for k in 1..s {
             let f = (zeta[k] - zeta[0]) / larger(nu[k], nu[0]);
@@ -618,7 +648,7 @@ struct NewtonFactors<'a> {
 /// Newton direction from the last evaluation in `rates` into `step`, for s > 2 (the species in the
 /// order of [`Rates::setup`], the reference r at position 0, whose u_r = 0 is fixed: step_0 = 0);
 /// false if singular. The s − 1 equations are ζ_k − ζ_r = 0 (k = 1 … s − 1) in the unknowns u_l
-/// (l = 1 … s − 1), with the reduced matrix of [`reduced_matrix`] (r = 0) and the right-hand sides
+/// (l = 1 … s − 1), with the reduced matrix of [`newton_matrix`] and the right-hand sides
 /// ζ_r − ζ_k. With `refactor` false, the factorisation of the previous call is reused (a
 /// simplified-Newton step, for the polishing and chord steps only: there the previous Jacobian is
 /// within the last step size of the current one, so the step still reaches round-off). Either
@@ -637,7 +667,7 @@ fn direction<const S: usize>(
     if m == 2 {
         if refactor {
             let mut a = [0.0; 4];
-            reduced_matrix::<S>(s, jac, 0, &mut a);
+            newton_matrix::<S>(s, jac, 1.0, &mut a);
             match Lu2::factor(a) {
                 Some(lu2) => f.lu2 = lu2,
                 None => return false,
@@ -655,7 +685,7 @@ fn direction<const S: usize>(
         *b = zeta[0] - zeta[a + 1];
     }
     if refactor {
-        reduced_matrix::<S>(s, jac, 0, f.lu.matrix().as_mut_slice());
+        newton_matrix::<S>(s, jac, 1.0, f.lu.matrix().as_mut_slice());
         if f.lu.factor_reduced::<S>("HCS Newton").is_err() {
             return false;
         }
@@ -732,9 +762,9 @@ impl BinaryRates {
     /// evaluated in the sum q_or + q_ro (shared with F′) as
     /// F″ = ζ_oo/4 + φ(1−φ)(ζ_or − ζ_ro) + 2φ(q_or + q_ro) + (q_ro − q_or),
     /// F‴ = ζ_oo/8 + (φ − 3φ·φ(1−φ))(ζ_or − ζ_ro) + (1 − 3φ·φ)(q_or + q_ro) + 2·3φ q_ro.
-    /// Not finite where F′ = 0.
+    /// Not finite where F′ = 0. Returned with (F′, F″, F‴) for [`BinaryRates::final_step`].
     #[inline(always)]
-    fn step(&self) -> f64 {
+    fn step(&self) -> (f64, [f64; 3]) {
         let (phi, dz, q_or, q_ro) = (self.s_o * (0.5 / self.sum), self.dz, self.q_or, self.q_ro);
         let (qs, phi1, phi3) = (q_or + q_ro, phi * (1.0 - phi), 3.0 * phi);
         let df = self.slope();
@@ -743,11 +773,33 @@ impl BinaryRates {
         let newton = -self.f / df;
         let l2 = newton * d2f / df;
         let l3 = newton * newton * d3f / df;
-        if l2.abs() <= 1.0 && l3.abs() <= 1.0 {
+        let step = if l2.abs() <= 1.0 && l3.abs() <= 1.0 {
             newton * (1.0 + 0.5 * l2) / (1.0 + l2 + l3 * (1.0 / 6.0))
         } else {
             newton
-        }
+        };
+        (step, [df, d2f, d3f])
+    }
+
+    /// For a step δ in u from these rates (with `d` = (F′, F″, F‴) here), a bound on the scaled
+    /// residual at u + δ and F′ there, by Taylor's theorem without evaluating at u + δ; None unless
+    /// the remainder of F′ is below its round-off, |F⁗| |δ|³/6 ≤ ε |F′|. Every term of F = ζ_o − ζ_r
+    /// that varies with u (ζ_oo, w P and w Q t of the cross pairs) is e^g(u) with g′ = ψ/2 + b,
+    /// b ∈ {−1, 0, ½, 1}, ψ = s_o/(s_r + s_o) ∈ [0, 1] (ψ′ = ψ(1 − ψ)), so that |g′| ≤ 3/2, |g″| ≤ 1/8,
+    /// |g‴| ≤ 1/20, |g⁗| ≤ 1/8 and |(e^g)⁗| = e^g |g′⁴ + 6g′²g″ + 4g′g‴ + 3g″² + g⁗| ≤ 7.2 e^g; each
+    /// term is at most its part of ν_o + ν_r ≤ 2 max(ν_o, ν_r), hence |F⁗| ≤ 16 max(ν_o, ν_r) (with
+    /// the e^{3|δ|/2} of the step in the margin). Then |F(u + δ)| ≤ |F + δF′ + δ²F″/2 + δ³F‴/6| +
+    /// 16 max(ν_o, ν_r) δ⁴/24, F′(u + δ) = F′ + δF″ + δ²F‴/2 to round-off, and the scale at u + δ is
+    /// at least e^{−3|δ|/2} ≥ 1/(1 + 2|δ|) of this one.
+    #[inline(always)]
+    fn final_step(&self, delta: f64, [df, d2f, d3f]: [f64; 3]) -> Option<(f64, f64)> {
+        let d = delta.abs();
+        let r3 = 16.0 * self.scale * (d * d * d);
+        (r3 <= 6.0 * f64::EPSILON * df.abs()).then(|| {
+            let model = self.f + delta * (df + delta * (0.5 * d2f + delta * (d3f * (1.0 / 6.0))));
+            let bound = (model.abs() + r3 * d * (1.0 / 24.0)) / self.scale * (1.0 + 2.0 * d);
+            (bound, df + delta * (d2f + 0.5 * delta * d3f))
+        })
     }
 }
 
@@ -883,6 +935,12 @@ impl HcsSolver {
             }
         } else if s == 2 {
             self.slope = Binary::new(p, r).eval(1.0).slope();
+        } else if s > 2 {
+            // The Jacobian at γ = 1 for the Newton matrix of `normalise`.
+            self.rates.setup::<S>(p, r);
+            let (mut rates, [g, ..]) = self.rates.view::<S>(s);
+            g.fill(1.0);
+            rates.eval::<S, true>(s, g);
         }
         self.normalise::<S>(p, th, report);
         Ok(())
@@ -898,7 +956,10 @@ impl HcsSolver {
     /// order 4 ([`BinaryRates::step`]; steps ≤ 2 in u, Armijo backtracking on the scaled residual;
     /// stopping and polishing as in [`HcsSolver::newton_general`], the polishing step with the
     /// current derivatives, which are nearly free here). From γ = 1 on the benchmark workload this
-    /// takes 2 steps (3 evaluations) where Halley's cubic method took 2.6 (3.6).
+    /// takes 2 steps (3 evaluations) where Halley's cubic method took 2.6 (3.6). A step whose Taylor
+    /// bound ([`BinaryRates::final_step`]) puts the residual at u + δ at round-off (≤ 1e-15 and the
+    /// tolerance) is the last and is not evaluated: the returned residual is that bound and F′ the
+    /// Taylor value (about half of the benchmark states, whose second step is |δ| ≲ 3e-6).
     fn newton_binary(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
         // g_r = 1 on entry (see `solve_sized`, `bracket`, `continuation`); g_o = x on exit.
         let o = 1 - r;
@@ -914,9 +975,17 @@ impl HcsSolver {
                     break 'solve (true, it, res);
                 }
                 // Householder's step of order 4 in u_o (the derivatives are nearly free here).
-                let step = e.step();
+                let (step, d) = e.step();
                 if !step.is_finite() {
                     break 'solve (converged, it, res);
+                }
+                // A last step that Taylor's theorem proves to reach round-off is not evaluated.
+                if let Some((bound, slope)) = e.final_step(step, d)
+                    && bound <= 1e-15
+                    && bound <= opts.tolerance
+                {
+                    (self.g[o], self.slope) = (x * exp_step::<true>(step), slope);
+                    return (true, it + 1, bound);
                 }
                 let big = step.abs();
                 let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
@@ -952,10 +1021,12 @@ impl HcsSolver {
     /// Stops at the first iterate within tolerance whose residual is at round-off or whose predicted
     /// next step (the last step times the ratio of the last two residuals) is below [`SETTLED_STEP`];
     /// otherwise one polishing step with the last factorisation, kept only if it reduces the residual.
-    /// With the quadratic model of the last full Newton step (res_new ≈ c res², c = `contraction`),
-    /// the Jacobian is not evaluated at a trial point where it will not be needed: where convergence is
-    /// predicted, or where one chord step (with the current factorisation, res ≈ c res_trial res) is
-    /// predicted to converge — that step is then taken, and if it fails a fresh Newton step follows.
+    /// Every evaluation includes the Jacobian, so that on a converged exit `rates.jac` is at the
+    /// returned iterate (re-evaluated there if the last trial point was rejected), for the solution's
+    /// Newton matrix ([`Thermal::newton`], see [`HcsSolver::normalise`]). With the quadratic model of
+    /// the last full Newton step (res_new ≈ c res², c = `contraction`), the Jacobian is not factorised
+    /// where one chord step (with the current factorisation, res ≈ c res_trial res) is predicted to
+    /// converge — that step is then taken, and if it fails a fresh Newton step follows.
     /// Returns (converged, iterations, residual).
     fn newton_general<const S: usize>(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
         let s = sized::<S>(p.s);
@@ -972,10 +1043,12 @@ impl HcsSolver {
             *g = g_out[rotated(s, r, a)];
         }
         let mut factors = NewtonFactors { lu2: Lu2::default(), lu, rhs };
+        // Whether `rates.jac` is at `g` (false only after a rejected trial point).
+        let mut jac_at_g = true;
         let result = 'solve: {
             let (mut merit, mut res) = rates.eval::<S, true>(s, g);
-            // Whether `rates.jac` is at `g`; c of the last full Newton step (NaN: unknown).
-            let (mut jac_at_g, mut contraction) = (true, f64::NAN);
+            // c of the last full Newton step (NaN: unknown).
+            let mut contraction = f64::NAN;
             let (mut polish, mut settled, mut factored, mut chord) = (false, false, false, false);
             let mut it = 0;
             while it < opts.max_iterations {
@@ -1007,9 +1080,9 @@ impl HcsSolver {
                     }
                     let c_res = contraction * res;
                     let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
-                    let with_jac = !converged && !reuse && !next_chord;
-                    let (m_new, r_new) =
-                        if with_jac { rates.eval::<S, true>(s, trial) } else { rates.eval::<S, false>(s, trial) };
+                    // Every trial point with its Jacobian: the one at the returned iterate is the
+                    // solution's Newton matrix ([`Thermal::newton`]).
+                    let (m_new, r_new) = rates.eval::<S, true>(s, trial);
                     jac_at_g = false;
                     let armijo = m_new <= (1.0 - 1e-4 * lambda) * merit;
                     if armijo || (converged && m_new < merit) {
@@ -1018,7 +1091,7 @@ impl HcsSolver {
                             contraction = r_new / (res * res);
                         }
                         settled = big * r_new <= SETTLED_STEP * res;
-                        (merit, res, jac_at_g, chord) = (m_new, r_new, with_jac, next_chord);
+                        (merit, res, jac_at_g, chord) = (m_new, r_new, true, next_chord);
                         accepted = true;
                         break;
                     }
@@ -1036,6 +1109,10 @@ impl HcsSolver {
             }
             (res <= tol, opts.max_iterations, res)
         };
+        if result.0 && !jac_at_g {
+            // The last trial point was rejected: the Jacobian at the returned iterate.
+            rates.eval::<S, true>(s, g);
+        }
         for (a, g) in g.iter().enumerate() {
             g_out[rotated(s, r, a)] = *g;
         }
@@ -1135,7 +1212,8 @@ impl HcsSolver {
     }
 
     /// γ_i = g_i/Σ_j x_j g_j, T_i = γ_i T, the pair variables in `th`, and ζ⁽⁰⁾ (equal to
-    /// [`cooling_rate`]) from the [`CoolingTables`] of `th`; for s = 2 also [`Thermal::slope`].
+    /// [`cooling_rate`]) from the [`CoolingTables`] of `th`; for s = 2 also [`Thermal::slope`], for
+    /// s > 2 [`Thermal::newton`] from the solver's Jacobian at its last iterate.
     fn normalise<const S: usize>(&mut self, p: &Pairs, th: &mut Thermal, report: SolverReport) {
         let s = sized::<S>(p.s);
         let (g, n) = (&self.g[..s], &p.n[..s]);
@@ -1152,6 +1230,10 @@ impl HcsSolver {
             // The rates are homogeneous of degree ½ in the T_i, and so is F′ in ln T_o: the solver's
             // temperatures T g_k are the solution's times norm.
             th.slope = self.slope / norm.sqrt();
+        } else if s > 2 {
+            // M_ab = J_kl − J_rl (k, l at positions a + 1, b + 1 of the solver's order, r at 0),
+            // rescaled by the same homogeneity.
+            newton_matrix::<S>(s, self.rates.jac::<S>(s), 1.0 / norm.sqrt(), &mut th.newton);
         }
     }
 }
@@ -1188,7 +1270,7 @@ pub struct HcsDerivatives {
     pub dzeta0: Vec<f64>,
     /// The pair tables at the solution in one buffer (one length check per state), in this order:
     /// Z_ij = ζ_ij/(n_j χ_ij) (with the two-moment form of ∂χ/∂n, Z_ij χ_ij), s × s;
-    /// ∂ζ_k/∂ln T_l, s × s; ∂ζ_i/∂n_k (without the two-moment form of ∂χ/∂n; with it the right-hand
+    /// ∂ζ_i/∂n_k (without the two-moment form of ∂χ/∂n; with it the right-hand
     /// sides are formed without this table, see [`reduced_rhs`]), s × s;
     /// V_a,i = Σ_j n_j Z_ij ∂χ_ij/∂X_a, `[a * s + i]`, 2s.
     work: Vec<f64>,
@@ -1205,7 +1287,7 @@ impl HcsDerivatives {
         Self {
             dt: Mat::zeros(s, s),
             dzeta0: vec![0.0; s],
-            work: vec![0.0; 3 * s * s + 2 * s],
+            work: vec![0.0; 2 * s * s + 2 * s],
             rhs: Mat::zeros(m, s),
             lu: Lu::new(m),
         }
@@ -1234,18 +1316,17 @@ impl HcsDerivatives {
         let s = sized::<S>(p.s);
         // r < s (the reference species of the solver); the bound stated so that its rows are known in range.
         let r = th.reference.min(s - 1);
-        // ∂ζ_k/∂ln T_l and Z_ij in one pass over pairs, then ∂ζ_i/∂n_k and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k
-        // (the δ terms D_k from the solver's tables); the part through ∂T_l/∂n_k follows the solve.
+        // Z_ij in one pass over pairs, then ∂ζ_i/∂n_k and the ∂χ part of ∂ζ⁽⁰⁾/∂n_k (the δ terms D_k
+        // from the solver's tables); the part through ∂T_l/∂n_k follows the solve.
         let tables = &th.cooling;
         let Self { dt, dzeta0, work, rhs, lu } = self;
-        let (z, rest) = work[..3 * s * s + 2 * s].split_at_mut(s * s);
-        let (jt, rest) = rest.split_at_mut(s * s);
+        let (z, rest) = work[..2 * s * s + 2 * s].split_at_mut(s * s);
         let (jn, v) = rest.split_at_mut(s * s);
         let (dzeta0, rhs_v) = (&mut dzeta0[..s], &mut rhs.as_mut_slice()[..(s - 1) * s]);
         dzeta0.copy_from_slice(tables.delta::<S>(s));
         match p.contact.moment_factors() {
             Some(f) => {
-                solution_tables::<S, true>(p, th, Some(f), z, jt, v);
+                solution_tables::<S, true>(p, th, Some(f), z, v);
                 let h = tables.h;
                 let (g0, g1) = (&f.weight[0][..s], &f.weight[1][..s]);
                 // ∂ζ_i/∂n_k = Z_ik χ_ik + Σ_a V_a,i w_a,k (`z` holds Z_ik χ_ik), straight into the
@@ -1256,26 +1337,26 @@ impl HcsDerivatives {
                 }
             }
             None => {
-                solution_tables::<S, false>(p, th, None, z, jt, v);
+                solution_tables::<S, false>(p, th, None, z, v);
                 density_jacobians::<S>(p, z, tables.q::<S>(s), v, jn, dzeta0);
                 reduced_rhs::<S, false>(s, r, jn, (&[], &[], &[]), rhs_v);
             }
         }
-        Self::solve_reduced::<S>(p, th, r, jt, rhs, lu, dt)?;
+        Self::solve_reduced::<S>(p, th, r, rhs, lu, dt)?;
         cooling_rate_derivatives::<S>(s, (tables.pre, tables.n_total), zeta0, dt, tables.rsum::<S>(s), dzeta0);
         Ok(())
     }
 
     /// The reduced system of [`HcsDerivatives::update`] (its right-hand sides in `rhs`,
     /// see [`reduced_rhs`]) and ∂T_l/∂n_j = T_l (a_j + v_lj) into `dt`. Row a of the reduced system
-    /// is species l = a + [a ≥ r]; its solution v_lj goes straight into row l of `dt`: for s = 2 by
-    /// the scalar M = [`Thermal::slope`], for s = 3 by the 2 × 2 [`Lu2`] (the factorisation of
+    /// is species l = (r + a + 1) mod s (the solver's cyclic order, as its Newton matrix
+    /// [`Thermal::newton`]); its solution v_lj goes straight into row l of `dt`: for s = 2 by the
+    /// scalar M = [`Thermal::slope`], for s = 3 by the 2 × 2 [`Lu2`] (the factorisation of
     /// `Lu::factor_2x2` in registers), otherwise by [`Lu`].
     fn solve_reduced<const S: usize>(
         p: &Pairs,
         th: &Thermal,
         r: usize,
-        jt: &[f64],
         rhs_mat: &mut Mat,
         lu: &mut Lu,
         dt: &mut Mat,
@@ -1285,9 +1366,8 @@ impl HcsDerivatives {
         let m = s - 1;
         // r < s (the reference species); the bound stated so that every index below is known in range.
         let r = r.min(m);
-        let row = |a: usize| a + usize::from(a >= r);
+        let row = |a: usize| rotated(s, r, a + 1);
         let (n, t_i) = (&p.n[..s], &th.t_i[..s]);
-        let jt = &jt[..s * s];
         let dt = &mut dt.as_mut_slice()[..s * s];
         let rhs = &rhs_mat.as_mut_slice()[..m * s];
         if m == 1 {
@@ -1303,8 +1383,8 @@ impl HcsDerivatives {
                 dt[row(0) * s + j] = rhs[j] * inv;
             }
         } else if m == 2 {
-            let mut a = [0.0; 4];
-            reduced_matrix::<S>(s, jt, r, &mut a);
+            let a = &th.newton[..4];
+            let a = [a[0], a[1], a[2], a[3]];
             let lu = Lu2::factor(a).ok_or(Error::Singular { system: SYSTEM })?;
             for j in 0..s {
                 let v = lu.solve([rhs[j], rhs[s + j]]);
@@ -1313,7 +1393,7 @@ impl HcsDerivatives {
                 }
             }
         } else if m > 2 {
-            reduced_matrix::<S>(s, jt, r, lu.matrix().as_mut_slice());
+            lu.matrix().as_mut_slice()[..m * m].copy_from_slice(&th.newton[..m * m]);
             lu.factor_reduced::<S>(SYSTEM)?;
             lu.substitute_reduced::<S>(rhs_mat);
             let v = &rhs_mat.as_slice()[..m * s];
@@ -1391,8 +1471,8 @@ fn temperature_derivatives_by_rows(s: usize, r: usize, t: f64, n: &[f64], t_i: &
 }
 
 /// The right-hand sides of the reduced system of [`HcsDerivatives::update`],
-/// d_kj = ∂ζ_r/∂n_j − ∂ζ_k/∂n_j for the rows k ≠ r (row a: k = a, shifted past r) into the
-/// (s − 1) × s `out`.
+/// d_kj = ∂ζ_r/∂n_j − ∂ζ_k/∂n_j for the rows k ≠ r (row a: k = (r + a + 1) mod s, the order of
+/// [`Thermal::newton`]) into the (s − 1) × s `out`.
 /// Without `RANK2`, `base` is the s × s table ∂ζ_i/∂n_j; with it, `base` holds Z_ij χ_ij and
 /// ∂ζ_i/∂n_j = Z_ij χ_ij + Σ_a V_a,i w_a,j (the two-moment form, `rank2` = (V, w_0, w_1)), so that
 /// d_kj = (Z_rj χ_rj − Z_kj χ_kj) + Σ_a (V_a,r − V_a,k) w_a,j without the s × s table.
@@ -1409,7 +1489,7 @@ fn reduced_rhs<const S: usize, const RANK2: bool>(
     let (base, rhs) = (&base[..s * s], &mut out[..m * s]);
     let base_r = &base[r * s..(r + 1) * s];
     for a in 0..m {
-        let k = a + usize::from(a >= r);
+        let k = rotated(s, r, a + 1);
         let base_k = &base[k * s..(k + 1) * s];
         let row = &mut rhs[a * s..(a + 1) * s];
         let (v, g0, g1) = if RANK2 { (&rank2.0[..2 * s], &rank2.1[..s], &rank2.2[..s]) } else { rank2 };
@@ -1426,63 +1506,44 @@ fn reduced_rhs<const S: usize, const RANK2: bool>(
 
 /// The pair tables at the solution (`th`) for [`HcsDerivatives::update`], over ordered pairs:
 /// Z_ij = (2B/d) σ_ij^(d−1) ε_ij w_ij [2 − ε_ij(1 + t_ij)] = ζ_ij/(n_j χ_ij) (with `FACT`, Z_ij χ_ij) into
-/// `z` and, for s > 2, the
-/// Jacobian ∂ζ_k/∂ln T_l into `jt` (as in [`rates_kernel`]; for s = 2 the one entry of the Newton matrix
-/// is [`Thermal::slope`]), with `FACT` (the two-moment form
-/// ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k of `f`) also V_a,i = Σ_j n_j Z_ij F_a,ij into `v`. The tables of
-/// ∂ζ⁽⁰⁾/∂n_k are the solver's [`CoolingTables`].
+/// `z` and, with `FACT` (the two-moment form ∂χ_ij/∂n_k = Σ_a F_a,ij w_a,k of `f`), also
+/// V_a,i = Σ_j n_j Z_ij F_a,ij into `v`. The Newton matrix is the solver's ([`Thermal::slope`],
+/// [`Thermal::newton`]), and so are the tables of ∂ζ⁽⁰⁾/∂n_k ([`CoolingTables`]).
 #[inline(always)]
 fn solution_tables<const S: usize, const FACT: bool>(
     p: &Pairs,
     th: &Thermal,
     f: Option<crate::contact::MomentFactors<'_>>,
     z: &mut [f64],
-    jt: &mut [f64],
     v: &mut [f64],
 ) {
     let s = sized::<S>(p.s);
-    // For s = 2 the Newton matrix is the solver's (Thermal::slope).
-    let jac = s > 2;
     let k = 2.0 * p.c.b / p.c.d;
-    let (n, s_i, chi) = (&p.n[..s], &th.s_i[..s], &p.chi[..s * s]);
+    let (n, chi) = (&p.n[..s], &p.chi[..s * s]);
     let (sigma_dm1, eps, w, t) = (&p.sigma_dm1[..s * s], &p.eps[..s * s], &th.w[..s * s], &th.t[..s * s]);
-    let (z, jt, v) = (&mut z[..s * s], &mut jt[..s * s], &mut v[..2 * s]);
+    let (z, v) = (&mut z[..s * s], &mut v[..2 * s]);
     let (f0, f1): (&[f64], &[f64]) = match f {
         Some(f) if FACT => (&f.dchi_dx[0][..s * s], &f.dchi_dx[1][..s * s]),
         _ => (&[], &[]),
     };
     for i in 0..s {
-        let si = s_i[i];
         let range = i * s..(i + 1) * s;
         let (w_i, t_i, e_i, sd_i, chi_i) =
             (&w[range.clone()], &t[range.clone()], &eps[range.clone()], &sigma_dm1[range.clone()], &chi[range.clone()]);
-        let (z_i, jt_i) = (&mut z[range.clone()], &mut jt[range.clone()]);
-        // The diagonal term σ_i Σ_j a_ij + Σ_j wQt_ij as in `rates_rows`.
-        let (mut a_i, mut q_i, mut v0, mut v1) = (0.0, 0.0, 0.0, 0.0);
+        let z_i = &mut z[range];
+        let (mut v0, mut v1) = (0.0, 0.0);
         for j in 0..s {
-            let (w, e, sj) = (w_i[j], e_i[j], s_i[j]);
-            // c0 w with c0 = (2B/d) σ^(d−1) ε, and the parts of ∂ζ_ij/∂ln T of rates_kernel.
-            let c0w = k * sd_i[j] * e * w;
-            let et = e * t_i[j];
-            let zz = c0w * (2.0 - e - et);
+            let e = e_i[j];
+            // c0 w with c0 = (2B/d) σ^(d−1) ε.
+            let c0w = k * sd_i[j] * e * w_i[j];
+            let zz = c0w * (2.0 - e - e * t_i[j]);
             // Z_ij, or with the two-moment form Z_ij χ_ij (see `reduced_rhs`).
             z_i[j] = if FACT { zz * chi_i[j] } else { zz };
-            let nchi = n[j] * chi_i[j];
-            let (zeta, wqt) = (nchi * zz, nchi * c0w * et);
-            let a = zeta * (0.5 / (si + sj));
-            a_i += a;
-            q_i += wqt;
-            if jac {
-                jt_i[j] = a * sj - wqt;
-            }
             if FACT {
                 let nz = n[j] * zz;
                 v0 += nz * f0[i * s + j];
                 v1 += nz * f1[i * s + j];
             }
-        }
-        if jac {
-            jt_i[i] += si * a_i + q_i;
         }
         if FACT {
             v[i] = v0;
