@@ -73,6 +73,14 @@ pub struct HeatFlux {
 /// - `y`, `n_dt`: the other matching mass-flux coefficient, m_im_jn_jD_ij/(ρT²), and
 ///   n_j ∂T_l/∂n_j, the form in which ∂T enters the Dufour coefficients.
 ///
+/// `omega_drive` and `transfer_y` multiply only mass-flux coefficients Y, whose columns sum to zero
+/// (Σ_l D_l^T = 0, Σ_l D^F_lj = 0, Σ_l m_lD_lj = 0: the constraint Σ_i j_0i = 0 of spec §14.1). So
+/// Σ_l A_il Y_lj = Σ_{l<s−1} (A_il − A_i(s−1)) Y_lj, and [`table_sums`] leaves both tables in that
+/// zero-sum form (columns l < s − 1 hold A_il − A_i(s−1); column s − 1 is not read again): every
+/// product and sum with a Y runs over s − 1 terms ([`Term`]). The dropped term A_i(s−1) Σ_l Y_lj is
+/// a round-off of Y's column sum, at most the error that Y's own round-off (≈ ε max_l |Y_lj|)
+/// already puts into the product.
+///
 /// All but γ (which the LU loader takes as a matrix) share one buffer, cut into the tables by
 /// [`PairTerms::views`]: one length check per state instead of one per table and use.
 #[derive(Debug, Clone)]
@@ -356,14 +364,15 @@ impl HeatFlux {
         // r^L = (ω-drive)·D^F and the ∂T and ω sums of r^q, kst·n∂T + (ω-drive)·Y: for odd s the
         // products with the common factor ω-drive in one pass ([`add_product_pairs`]), and those
         // with n∂T, kst·n∂T and the ∂T sum ct·n∂T of D_q^c (onto −C/T², see below), in another.
+        // ω-drive and y in zero-sum form (`true`: l < s − 1, [`PairTerms`]).
         if s % 2 == 1 {
             let dc = &mut self.dufour_collisional.as_mut_slice()[..s * s];
             add_products_shared_right::<S>(s, (kst, ct, n_dt), rq, dc);
-            add_product_pairs::<S, 1>(s, [(omega, df, y)], rl, rq);
+            add_product_pairs::<S, 1>(s, [(omega, df, y, true)], rl, rq);
         } else {
             rl.fill(0.0);
-            add_products::<S, 1>(s, [(omega, df)], rl);
-            add_products::<S, 2>(s, [(kst, n_dt), (omega, y)], rq);
+            add_products::<S, 1>(s, [(omega, df, true)], rl);
+            add_products::<S, 2>(s, [(kst, n_dt, false), (omega, y, true)], rq);
         }
         let (lu, gamma) = (&mut self.lu, &self.tables.gamma);
         solve_shifted::<S, S>(lu, gamma, -0.5 * zeta0, &mut self.mobility_kinetic, "thermal mobility (L_ij)")?;
@@ -377,11 +386,11 @@ impl HeatFlux {
         let lc = &mut self.mobility_collisional.as_mut_slice()[..s * s];
         let dc = &mut self.dufour_collisional.as_mut_slice()[..s * s];
         if s % 2 == 1 {
-            add_product_pairs::<S, 2>(s, [(tx, &*lk, &*dk), (ty, df, y)], lc, dc);
+            add_product_pairs::<S, 2>(s, [(tx, &*lk, &*dk, false), (ty, df, y, true)], lc, dc);
         } else {
             lc.fill(0.0);
-            add_products::<S, 2>(s, [(tx, &*lk), (ty, df)], lc);
-            add_products::<S, 3>(s, [(tx, &*dk), (ty, y), (ct, n_dt)], dc);
+            add_products::<S, 2>(s, [(tx, &*lk, false), (ty, df, true)], lc);
+            add_products::<S, 3>(s, [(tx, &*dk, false), (ty, y, true), (ct, n_dt, false)], dc);
         }
         Ok(())
     }
@@ -428,11 +437,25 @@ impl DufourSource<'_> {
     }
 }
 
-/// out_ij += Σ_k Σ_l A_k,il B_k,lj for the terms (A_k, B_k), all s × s row-major: the matrix
-/// products of this module. s = S when S > 0; for S = 0 (s > 5) the kernel is still specialised
-/// for every s ≤ 12, as the LU kernels are.
+/// One term A·B of a product sum (s × s row-major) and whether it is in zero-sum form: the columns
+/// of B sum to zero and A holds A_il − A_i(s−1) in its columns l < s − 1, so that only the rows
+/// l < s − 1 of B enter (see [`table_sums`]).
+type Term<'a> = (&'a [f64], &'a [f64], bool);
+
+/// Two terms A·B0, A·B1 with a common left factor and the flag of [`Term`] for both.
+type TermPair<'a> = (&'a [f64], &'a [f64], &'a [f64], bool);
+
+/// The number of rows of B that enter a term of a product sum over s = N species (see [`Term`]).
 #[inline(always)]
-fn add_products<const S: usize, const K: usize>(s: usize, terms: [(&[f64], &[f64]); K], out: &mut [f64]) {
+const fn term_rows<const N: usize>(zero_sum: bool) -> usize {
+    if zero_sum { N - 1 } else { N }
+}
+
+/// out_ij += Σ_k Σ_l A_k,il B_k,lj for the terms (A_k, B_k), all s × s row-major: the matrix
+/// products of this module (l < s − 1 for the terms in zero-sum form, [`Term`]). s = S when S > 0;
+/// for S = 0 (s > 5) the kernel is still specialised for every s ≤ 12, as the LU kernels are.
+#[inline(always)]
+fn add_products<const S: usize, const K: usize>(s: usize, terms: [Term; K], out: &mut [f64]) {
     if S > 0 {
         return products_sized::<S, K>(terms, out);
     }
@@ -453,16 +476,20 @@ fn add_products<const S: usize, const K: usize>(s: usize, terms: [(&[f64], &[f64
 /// the pairing measured slower, from register pressure). Every entry sums its terms in the same
 /// order either way.
 #[inline(always)]
-fn products_sized<const N: usize, const K: usize>(terms: [(&[f64], &[f64]); K], out: &mut [f64]) {
+fn products_sized<const N: usize, const K: usize>(terms: [Term; K], out: &mut [f64]) {
     let out = &mut out[..N * N];
     let a: [&[f64]; K] = terms.map(|t| &t.0[..N * N]);
     let b: [&[f64]; K] = terms.map(|t| &t.1[..N * N]);
+    let used: [usize; K] = terms.map(|t| term_rows::<N>(t.2));
     if N % 2 == 1 {
         for (i, row) in out.chunks_exact_mut(N).enumerate() {
             let mut acc = [0.0; N];
             acc.copy_from_slice(row);
             for l in 0..N {
                 for k in 0..K {
+                    if l >= used[k] {
+                        continue;
+                    }
                     let (c, b_l) = (a[k][i * N + l], &b[k][l * N..][..N]);
                     for j in 0..N {
                         acc[j] += c * b_l[j];
@@ -480,6 +507,9 @@ fn products_sized<const N: usize, const K: usize>(terms: [(&[f64], &[f64]); K], 
         acc1.copy_from_slice(r1);
         for l in 0..N {
             for k in 0..K {
+                if l >= used[k] {
+                    continue;
+                }
                 let (c0, c1, b_l) = (a[k][i * N + l], a[k][(i + 1) * N + l], &b[k][l * N..][..N]);
                 for j in 0..N {
                     acc0[j] += c0 * b_l[j];
@@ -496,11 +526,11 @@ fn products_sized<const N: usize, const K: usize>(terms: [(&[f64], &[f64]); K], 
 /// added to) and out1_ij += Σ_k Σ_l A_k,il B1_k,lj for the terms (A_k, B0_k, B1_k), all s × s row-major: each
 /// coefficient A_k,il is loaded once for both rows B0_k,l and B1_k,l (for odd s, where the row
 /// pairing of [`add_products`] measured slower). Every entry sums its terms in the same order as
-/// [`add_products`] would.
+/// [`add_products`] would. The flag of a term is that of [`Term`], for both products.
 #[inline(always)]
 fn add_product_pairs<const S: usize, const K: usize>(
     s: usize,
-    terms: [(&[f64], &[f64], &[f64]); K],
+    terms: [TermPair; K],
     out0: &mut [f64],
     out1: &mut [f64],
 ) {
@@ -514,8 +544,8 @@ fn add_product_pairs<const S: usize, const K: usize>(
         // Even s: the products one by one (with their row pairing).
         _ => {
             out0[..s * s].fill(0.0);
-            add_products::<S, K>(s, terms.map(|t| (t.0, t.1)), out0);
-            add_products::<S, K>(s, terms.map(|t| (t.0, t.2)), out1);
+            add_products::<S, K>(s, terms.map(|t| (t.0, t.1, t.3)), out0);
+            add_products::<S, K>(s, terms.map(|t| (t.0, t.2, t.3)), out1);
         }
     }
 }
@@ -523,21 +553,21 @@ fn add_product_pairs<const S: usize, const K: usize>(
 /// [`add_product_pairs`] for s = N: output rows i of both products accumulate together in
 /// registers over the rows l of the B_k.
 #[inline(always)]
-fn product_pairs_sized<const N: usize, const K: usize>(
-    terms: [(&[f64], &[f64], &[f64]); K],
-    out0: &mut [f64],
-    out1: &mut [f64],
-) {
+fn product_pairs_sized<const N: usize, const K: usize>(terms: [TermPair; K], out0: &mut [f64], out1: &mut [f64]) {
     let (out0, out1) = (&mut out0[..N * N], &mut out1[..N * N]);
     let a: [&[f64]; K] = terms.map(|t| &t.0[..N * N]);
     let b0: [&[f64]; K] = terms.map(|t| &t.1[..N * N]);
     let b1: [&[f64]; K] = terms.map(|t| &t.2[..N * N]);
+    let used: [usize; K] = terms.map(|t| term_rows::<N>(t.3));
     for i in 0..N {
         let (r0, r1) = (&mut out0[i * N..][..N], &mut out1[i * N..][..N]);
         let mut acc = [[0.0; N]; 2];
         acc[1].copy_from_slice(r1);
         for l in 0..N {
             for k in 0..K {
+                if l >= used[k] {
+                    continue;
+                }
                 let (c, b0_l, b1_l) = (a[k][i * N + l], &b0[k][l * N..][..N], &b1[k][l * N..][..N]);
                 for j in 0..N {
                     acc[0][j] += c * b0_l[j];
@@ -563,8 +593,8 @@ fn add_products_shared_right<const S: usize>(
     out1: &mut [f64],
 ) {
     if S == 0 || S.is_multiple_of(2) || S > 3 {
-        add_products::<S, 1>(s, [(a0, b)], out0);
-        return add_products::<S, 1>(s, [(a1, b)], out1);
+        add_products::<S, 1>(s, [(a0, b, false)], out0);
+        return add_products::<S, 1>(s, [(a1, b, false)], out1);
     }
     let (a0, a1, b) = (&a0[..S * S], &a1[..S * S], &b[..S * S]);
     let (out0, out1) = (&mut out0[..S * S], &mut out1[..S * S]);
@@ -587,13 +617,17 @@ fn add_products_shared_right<const S: usize>(
 
 /// [`add_products`] for any s (beyond the specialised sizes), over contiguous rows.
 #[inline(never)]
-fn products_any<const K: usize>(s: usize, terms: [(&[f64], &[f64]); K], out: &mut [f64]) {
+fn products_any<const K: usize>(s: usize, terms: [Term; K], out: &mut [f64]) {
     let out = &mut out[..s * s];
     let a: [&[f64]; K] = terms.map(|t| &t.0[..s * s]);
     let b: [&[f64]; K] = terms.map(|t| &t.1[..s * s]);
+    let used: [usize; K] = terms.map(|t| if t.2 { s - 1 } else { s });
     for (i, row) in out.chunks_exact_mut(s).enumerate() {
         for l in 0..s {
             for k in 0..K {
+                if l >= used[k] {
+                    continue;
+                }
                 let (c, b_l) = (a[k][i * s + l], &b[k][l * s..][..s]);
                 for (o, x) in row.iter_mut().zip(b_l) {
                     *o += c * x;
@@ -859,7 +893,9 @@ fn transfer_coefficients(
 /// kept out of the pair passes (whose loops they would burden with running sums): the collision
 /// sum of r^λ, (1/(dT)) Σ_j K_ij[KST] T_j = T Σ_j kst_ij T_j, added to `rhs` before the kinetic term
 /// δ_ij ((d+2)/2) n_is_i/T² enters the diagonal of `kst`; the column sums Σ_i x_ij into `x_colsum`;
-/// and the returned part of λ^c, Σ_ij y_ij ρD_j^T/T + T Σ_ij ct_ij T_j.
+/// and the returned part of λ^c, Σ_ij y_ij ρD_j^T/T + T Σ_ij ct_ij T_j. It turns `omega_drive` and
+/// `transfer_y` into their zero-sum form ([`PairTerms`]) and takes the sums with ρD^T/T
+/// (Σ_l D_l^T = 0) in it: Σ_{j<s−1} (ω_ij − ω_i(s−1)) ρD_j^T/T and likewise for y.
 #[inline(always)]
 fn table_sums(
     s: usize,
@@ -874,21 +910,27 @@ fn table_sums(
     let h_t2 = (p.c.d + 2.0) / 2.0 / (temp * temp);
     let (n, t_i, s_i, y_lambda) = (&p.n[..s], &th.t_i[..s], &th.s_i[..s], &y_lambda[..s]);
     let (rhs, x_colsum) = (&mut rhs[..s], &mut x_colsum[..s]);
-    let kst = &mut tb.kst[..s * s];
-    let (tx, ty, ct) = (&tb.transfer_x[..s * s], &tb.transfer_y[..s * s], &tb.c_temperature[..s * s]);
-    let omega = &tb.omega_drive[..s * s];
+    let (kst, ty) = (&mut tb.kst[..s * s], &mut tb.transfer_y[..s * s]);
+    let (tx, ct) = (&tb.transfer_x[..s * s], &tb.c_temperature[..s * s]);
+    let omega = &mut tb.omega_drive[..s * s];
     x_colsum.fill(0.0);
     let (mut lambda_y, mut lambda_t) = (0.0, 0.0);
     for i in 0..s {
         let r = i * s..(i + 1) * s;
-        let (kst_i, tx_i, ty_i, ct_i) = (&mut kst[r.clone()], &tx[r.clone()], &ty[r.clone()], &ct[r.clone()]);
-        let omega_i = &omega[r];
+        let (kst_i, tx_i, ty_i, ct_i) = (&mut kst[r.clone()], &tx[r.clone()], &mut ty[r.clone()], &ct[r.clone()]);
+        let omega_i = &mut omega[r];
+        // Zero-sum form ([`Term`]) of the two tables that only multiply mass-flux coefficients.
+        let (omega_last, ty_last) = (omega_i[s - 1], ty_i[s - 1]);
         let (mut coll, mut drive) = (0.0, 0.0);
+        for j in 0..s - 1 {
+            omega_i[j] -= omega_last;
+            ty_i[j] -= ty_last;
+            drive += omega_i[j] * y_lambda[j];
+            lambda_y += ty_i[j] * y_lambda[j];
+        }
         for j in 0..s {
             coll += kst_i[j] * t_i[j];
-            drive += omega_i[j] * y_lambda[j];
             x_colsum[j] += tx_i[j];
-            lambda_y += ty_i[j] * y_lambda[j];
             lambda_t += ct_i[j] * t_i[j];
         }
         rhs[i] += drive + temp * coll;
