@@ -75,13 +75,13 @@ pub struct HeatFlux {
 ///
 /// `omega_drive` and `transfer_y` multiply only mass-flux coefficients Y, whose columns sum to zero
 /// (Σ_l D_l^T = 0, Σ_l D^F_lj = 0, Σ_l m_lD_lj = 0: the constraint Σ_i j_0i = 0 of spec §14.1). So
-/// Σ_l A_il Y_lj = Σ_{l<s−1} (A_il − A_i(s−1)) Y_lj, and [`table_sums`] leaves `transfer_y`, and for
-/// s = 2 `omega_drive` ([`omega_in_zero_sum_form`]), in that zero-sum form (columns l < s − 1 hold
-/// A_il − A_i(s−1); column s − 1 is not read again): every product and sum of such a table with a Y
-/// runs over s − 1 terms ([`Term`]). The dropped term A_i(s−1) Σ_l Y_lj is the round-off of Y's
+/// Σ_l A_il Y_lj = Σ_{l<s−1} (A_il − A_i(s−1)) Y_lj, and [`table_sums`] leaves `transfer_y` for s ≤ 5
+/// ([`y_in_zero_sum_form`]), and for s = 2 `omega_drive` ([`omega_in_zero_sum_form`]), in that
+/// zero-sum form (columns l < s − 1 hold A_il − A_i(s−1); column s − 1 is not read again): every
+/// product and sum of such a table with a Y runs over s − 1 terms ([`Term`]). The dropped term A_i(s−1) Σ_l Y_lj is the round-off of Y's
 /// column sum, ≈ ε|A_i(s−1)| Σ_l |Y_lj|, against ≈ ε Σ_l |A_il||Y_lj| in the direct sum. That is no
 /// more when row i of A scales as one with the densities: every y_il carries n_i (k⁽⁴⁾, k⁽²⁾ ∝ n_i),
-/// so y is taken in zero-sum form for every s. The diagonal of ω-drive does not ((a_i − ζ⁽⁰⁾)/T_i,
+/// so y may be taken in zero-sum form for every s. The diagonal of ω-drive does not ((a_i − ζ⁽⁰⁾)/T_i,
 /// while n_ib_il/T_l carries n_i): for a dilute species i = s − 1 among two or more others the drop
 /// would be ≈ ε/n_i relative in its row (Y_(s−1)j ∝ n_(s−1) while the others are O(1)). For s = 2
 /// the constraint makes the two rows of Y equal and opposite (Y_rj = −Y_oj, the mass-flux
@@ -128,46 +128,6 @@ impl PairTerms {
         let (kst, rest) = rest.split_at_mut(ss);
         let (y, n_dt) = rest.split_at_mut(ss);
         Tables { omega_drive, transfer_x, transfer_y, c_temperature, ks1, kst, y, n_dt }
-    }
-}
-
-/// The per-species (s) and per-pair (s²) inputs of one state from [`Pairs`] and [`Thermal`], each
-/// cut once to its length (s as the caller's compile-time size), so that no later use checks it.
-struct Inputs<'a> {
-    n: &'a [f64],
-    m: &'a [f64],
-    t_i: &'a [f64],
-    s_i: &'a [f64],
-    eps: &'a [f64],
-    t: &'a [f64],
-    w: &'a [f64],
-    chi: &'a [f64],
-    sigma: &'a [f64],
-    sigma_dm1: &'a [f64],
-    sigma_d: &'a [f64],
-    mu: &'a [f64],
-    alpha: &'a [f64],
-}
-
-impl<'a> Inputs<'a> {
-    #[inline(always)]
-    fn new(s: usize, p: &'a Pairs, th: &'a Thermal) -> Self {
-        let ss = s * s;
-        Self {
-            n: &p.n[..s],
-            m: &p.m[..s],
-            t_i: &th.t_i[..s],
-            s_i: &th.s_i[..s],
-            eps: &p.eps[..ss],
-            t: &th.t[..ss],
-            w: &th.w[..ss],
-            chi: &p.chi[..ss],
-            sigma: &p.sigma[..ss],
-            sigma_dm1: &p.sigma_dm1[..ss],
-            sigma_d: &p.sigma_d[..ss],
-            mu: &p.mu[..ss],
-            alpha: &p.alpha[..ss],
-        }
     }
 }
 
@@ -221,11 +181,10 @@ impl HeatFlux {
     ) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         // ρ = Σ_i m_in_i over the compile-time length (`Pairs::rho` runs a loop of run-time length).
-        let v = Inputs::new(s, p, th);
-        let rho: f64 = v.m[..s].iter().zip(&v.n[..s]).map(|(m, n)| m * n).sum();
-        let lambda_c_rest = self.pair_terms::<S>(s, p, &v, zeta0, rho, mass);
-        self.solve_conductivity::<S>(s, p, &v, zeta0, lambda_c_rest)?;
-        self.mobility_and_dufour::<S>(s, p, &v, zeta0, rho, mass, der, nonuniform)
+        let rho: f64 = p.m[..s].iter().zip(&p.n[..s]).map(|(m, n)| m * n).sum();
+        let lambda_c_rest = self.pair_terms::<S>(s, p, th, zeta0, rho, mass);
+        self.solve_conductivity::<S>(s, p, th, zeta0, lambda_c_rest)?;
+        self.mobility_and_dufour::<S>(s, p, th, zeta0, rho, mass, der, nonuniform)
     }
 
     /// All pair factors of the state, in three passes over the pairs (i, j) (γ and ω, the Dufour
@@ -291,7 +250,7 @@ impl HeatFlux {
         &mut self,
         s: usize,
         p: &Pairs,
-        v: &Inputs,
+        th: &Thermal,
         zeta0: f64,
         rho: f64,
         mass: &MassFlux,
@@ -304,11 +263,11 @@ impl HeatFlux {
         }
         let mut tb = PairTerms::views(&mut self.tables.buffer, s);
         let (rhs, y_lambda) = (&mut self.lambda_bar.as_mut_slice()[..s], &self.y_lambda[..s]);
-        sonine_operators(s, p, v, zeta0, self.tables.gamma.as_mut_slice(), &mut *tb.omega_drive, rhs);
-        dufour_kernels(s, p, v, &mut *tb.ks1, &mut *tb.kst);
+        sonine_operators(s, p, th, zeta0, self.tables.gamma.as_mut_slice(), &mut *tb.omega_drive, rhs);
+        dufour_kernels(s, p, th, &mut *tb.ks1, &mut *tb.kst);
         let dc = self.dufour_collisional.as_mut_slice();
-        transfer_coefficients(s, p, v, &mut *tb.transfer_x, &mut *tb.transfer_y, &mut *tb.c_temperature, dc);
-        table_sums(s, p, v, y_lambda, &mut tb, rhs, &mut self.x_colsum)
+        transfer_coefficients(s, p, th, &mut *tb.transfer_x, &mut *tb.transfer_y, &mut *tb.c_temperature, dc);
+        table_sums::<S>(s, p, th, y_lambda, &mut tb, rhs, &mut self.x_colsum)
     }
 
     /// λ (spec §11.2–§11.3): (γ − 2ζ⁽⁰⁾) λ̄ = r^λ, λ_i^k = λ̄_i + ((d+2)/2)(ρT_i/(m_iT)) D_i^T (Y = ρD^T/T
@@ -320,7 +279,7 @@ impl HeatFlux {
         &mut self,
         s: usize,
         p: &Pairs,
-        v: &Inputs,
+        th: &Thermal,
         zeta0: f64,
         rest: f64,
     ) -> Result<(), Error> {
@@ -328,7 +287,7 @@ impl HeatFlux {
         let system = "thermal conductivity (λ_i)";
         solve_shifted::<S, 1>(&mut self.lu, &self.tables.gamma, -2.0 * zeta0, &mut self.lambda_bar, system)?;
         let (lb, lk) = (&self.lambda_bar.as_slice()[..s], &mut self.conductivity_partial.as_mut_slice()[..s]);
-        let (s_i, y, x_colsum) = (&v.s_i[..s], &self.y_lambda[..s], &self.x_colsum[..s]);
+        let (s_i, y, x_colsum) = (&th.s_i[..s], &self.y_lambda[..s], &self.x_colsum[..s]);
         let mut sum = rest;
         for i in 0..s {
             lk[i] = lb[i] + h * s_i[i] * y[i];
@@ -360,7 +319,7 @@ impl HeatFlux {
         &mut self,
         s: usize,
         p: &Pairs,
-        v: &Inputs,
+        th: &Thermal,
         zeta0: f64,
         rho: f64,
         mass: &MassFlux,
@@ -368,7 +327,7 @@ impl HeatFlux {
         nonuniform: &Nonuniform,
     ) -> Result<(), Error> {
         let (h, t) = ((p.c.d + 2.0) / 2.0, p.temperature);
-        let (n, m, s_i) = (&v.n[..s], &v.m[..s], &v.s_i[..s]);
+        let (n, m, s_i) = (&p.n[..s], &p.m[..s], &th.s_i[..s]);
         let tb = PairTerms::views(&mut self.tables.buffer, s);
         let (omega, kst, ks1) = (&*tb.omega_drive, &*tb.kst, &*tb.ks1);
         let (tx, ty, ct) = (&*tb.transfer_x, &*tb.transfer_y, &*tb.c_temperature);
@@ -412,7 +371,7 @@ impl HeatFlux {
         // products with the common factor ω-drive in one pass ([`add_product_pairs`]), and those
         // with n∂T, kst·n∂T and the ∂T sum ct·n∂T of D_q^c (onto −C/T², see below), in another.
         // y, and for s = 2 ω-drive, in zero-sum form (l < s − 1, [`PairTerms`]).
-        let (omega_zero_sum, y_zero_sum) = (omega_in_zero_sum_form(s), y_in_zero_sum_form(s));
+        let (omega_zero_sum, y_zero_sum) = (omega_in_zero_sum_form::<S>(), y_in_zero_sum_form::<S>());
         if s % 2 == 1 {
             let dc = &mut self.dufour_collisional.as_mut_slice()[..s * s];
             add_products_shared_right::<S>(s, (kst, ct, n_dt), rq, dc);
@@ -802,7 +761,7 @@ fn complete_kinetic(s: usize, h: f64, s_i: &[f64], y: &[f64], x: &mut [f64]) {
 fn sonine_operators(
     s: usize,
     p: &Pairs,
-    v: &Inputs,
+    th: &Thermal,
     zeta0: f64,
     gamma: &mut [f64],
     omega: &mut [f64],
@@ -813,9 +772,9 @@ fn sonine_operators(
     let c_gamma = -2.0 * p.c.b / (d * (d + 2.0));
     let c_omega = -4.0 * p.c.b / (d * (d + 2.0));
     let inv_t = 1.0 / p.temperature;
-    let (n, m, t_i, s_i) = (&v.n[..s], &v.m[..s], &v.t_i[..s], &v.s_i[..s]);
+    let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
     let (eps, tt, w, chi, sigma_dm1) =
-        (&v.eps[..s * s], &v.t[..s * s], &v.w[..s * s], &v.chi[..s * s], &v.sigma_dm1[..s * s]);
+        (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s], &p.sigma_dm1[..s * s]);
     let (gamma, omega, rhs) = (&mut gamma[..s * s], &mut omega[..s * s], &mut rhs[..s]);
     // The coefficients of P⁽¹⁾, P⁽³⁾ in u = 1+t, x = εu and G (see [`HeatFlux::pair_terms`]).
     // P⁽¹⁾ = 3(u((d+8)x − (2d+4)u − (2d+16)/3) − G), the 3 in the row factor of γ_ii.
@@ -858,13 +817,13 @@ fn sonine_operators(
 /// The Dufour tables `ks1` = K[KS1]/(dT²) and `kst` = K[KST]/(dT²) + δ_il ((d+2)/2) n_is_i/T² (see
 /// [`PairTerms`]), the diagonal term added later ([`table_sums`]).
 #[inline(always)]
-fn dufour_kernels(s: usize, p: &Pairs, v: &Inputs, ks1: &mut [f64], kst: &mut [f64]) {
+fn dufour_kernels(s: usize, p: &Pairs, th: &Thermal, ks1: &mut [f64], kst: &mut [f64]) {
     let d = p.c.d;
     let c_k = 1.5 * p.c.sqrt_pi * p.c.b;
     let inv_dt2 = 1.0 / (d * p.temperature * p.temperature);
-    let (n, m, t_i, s_i) = (&v.n[..s], &v.m[..s], &v.t_i[..s], &v.s_i[..s]);
+    let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
     let (ks1, kst) = (&mut ks1[..s * s], &mut kst[..s * s]);
-    let (chi, sigma_d, eps, tt) = (&v.chi[..s * s], &v.sigma_d[..s * s], &v.eps[..s * s], &v.t[..s * s]);
+    let (chi, sigma_d, eps, tt) = (&p.chi[..s * s], &p.sigma_d[..s * s], &p.eps[..s * s], &th.t[..s * s]);
     for i in 0..s {
         let k_f = c_k * n[i] * t_i[i];
         let ks1_f = k_f * s_i[i] * inv_dt2;
@@ -885,7 +844,7 @@ fn dufour_kernels(s: usize, p: &Pairs, v: &Inputs, ks1: &mut [f64], kst: &mut [f
 fn transfer_coefficients(
     s: usize,
     p: &Pairs,
-    v: &Inputs,
+    th: &Thermal,
     tx: &mut [f64],
     ty: &mut [f64],
     ct: &mut [f64],
@@ -896,9 +855,9 @@ fn transfer_coefficients(
     let k2_per_n = 8.0 * c.b2 / (d + 2.0);
     let g = -c.g_d * (d + 1.0);
     let inv_t2 = 1.0 / (p.temperature * p.temperature);
-    let (n, m, t_i, s_i) = (&v.n[..s], &v.m[..s], &v.t_i[..s], &v.s_i[..s]);
-    let (eps, tt, w, chi) = (&v.eps[..s * s], &v.t[..s * s], &v.w[..s * s], &v.chi[..s * s]);
-    let (mu, alpha, sigma, sigma_d) = (&v.mu[..s * s], &v.alpha[..s * s], &v.sigma[..s * s], &v.sigma_d[..s * s]);
+    let (n, m, t_i, s_i) = (&p.n[..s], &p.m[..s], &th.t_i[..s], &th.s_i[..s]);
+    let (eps, tt, w, chi) = (&p.eps[..s * s], &th.t[..s * s], &th.w[..s * s], &p.chi[..s * s]);
+    let (mu, alpha, sigma, sigma_d) = (&p.mu[..s * s], &p.alpha[..s * s], &p.sigma[..s * s], &p.sigma_d[..s * s]);
     let (tx, ty, ct, dc) = (&mut tx[..s * s], &mut ty[..s * s], &mut ct[..s * s], &mut dc[..s * s]);
     // The per-row factors below as n_i (or n_i s_i, n_i T_i) times constants of the state.
     let (c_x4, c_x2) = (0.5 * c.b4, C_Q * k2_per_n / 8.0);
@@ -937,16 +896,19 @@ fn transfer_coefficients(
     }
 }
 
-/// Whether ω-drive is taken in zero-sum form for s species ([`PairTerms`]): for s = 2 only.
+/// Whether ω-drive is taken in zero-sum form for s = S species ([`PairTerms`]): for s = 2 only (a
+/// compile-time answer: as a run-time flag in the product kernels of s > 5 it cost +1.5k per state
+/// at s = 10).
 #[inline(always)]
-const fn omega_in_zero_sum_form(s: usize) -> bool {
-    s == 2
+const fn omega_in_zero_sum_form<const S: usize>() -> bool {
+    S == 2
 }
 
-/// Whether y is taken in zero-sum form for s species ([`PairTerms`]): for every s.
+/// Whether y is taken in zero-sum form for s = S species ([`PairTerms`]): for the compile-time
+/// sizes s ≤ 5 (at s = 10, in the kernels of s > 5, it measured +0.7k per state).
 #[inline(always)]
-const fn y_in_zero_sum_form(_s: usize) -> bool {
-    true
+const fn y_in_zero_sum_form<const S: usize>() -> bool {
+    S > 0
 }
 
 /// The sums over the finished tables that the λ system and λ^c need ([`HeatFlux::pair_terms`]),
@@ -954,13 +916,14 @@ const fn y_in_zero_sum_form(_s: usize) -> bool {
 /// sum of r^λ, (1/(dT)) Σ_j K_ij[KST] T_j = T Σ_j kst_ij T_j, added to `rhs` before the kinetic term
 /// δ_ij ((d+2)/2) n_is_i/T² enters the diagonal of `kst`; the column sums Σ_i x_ij into `x_colsum`;
 /// and the returned part of λ^c, Σ_ij y_ij ρD_j^T/T + T Σ_ij ct_ij T_j. It turns `omega_drive` and
-/// `transfer_y` into their zero-sum forms ([`PairTerms`]) and takes the sums with ρD^T/T
-/// (Σ_l D_l^T = 0) in them: Σ_{j<s−1} (y_ij − y_i(s−1)) ρD_j^T/T, and likewise for ω-drive at s = 2.
+/// `transfer_y` into their zero-sum forms where they are used ([`PairTerms`]: y for s ≤ 5, ω-drive
+/// for s = 2) and takes the sums with ρD^T/T (Σ_l D_l^T = 0) in them:
+/// Σ_{j<s−1} (y_ij − y_i(s−1)) ρD_j^T/T, and likewise for ω-drive.
 #[inline(always)]
-fn table_sums(
+fn table_sums<const S: usize>(
     s: usize,
     p: &Pairs,
-    v: &Inputs,
+    th: &Thermal,
     y_lambda: &[f64],
     tb: &mut Tables,
     rhs: &mut [f64],
@@ -968,7 +931,7 @@ fn table_sums(
 ) -> f64 {
     let temp = p.temperature;
     let h_t2 = (p.c.d + 2.0) / 2.0 / (temp * temp);
-    let (n, t_i, s_i, y_lambda) = (&v.n[..s], &v.t_i[..s], &v.s_i[..s], &y_lambda[..s]);
+    let (n, t_i, s_i, y_lambda) = (&p.n[..s], &th.t_i[..s], &th.s_i[..s], &y_lambda[..s]);
     let (rhs, x_colsum) = (&mut rhs[..s], &mut x_colsum[..s]);
     let (kst, ty) = (&mut tb.kst[..s * s], &mut tb.transfer_y[..s * s]);
     let (tx, ct) = (&tb.transfer_x[..s * s], &tb.c_temperature[..s * s]);
@@ -979,32 +942,25 @@ fn table_sums(
         let r = i * s..(i + 1) * s;
         let (kst_i, tx_i, ty_i, ct_i) = (&mut kst[r.clone()], &tx[r.clone()], &mut ty[r.clone()], &ct[r.clone()]);
         let omega_i = &mut omega[r];
-        // The zero-sum forms ([`PairTerms`]).
-        let y_terms = if y_in_zero_sum_form(s) {
-            let ty_last = ty_i[s - 1];
-            for y in &mut ty_i[..s - 1] {
-                *y -= ty_last;
-            }
-            s - 1
-        } else {
-            s
-        };
-        for j in 0..y_terms {
-            lambda_y += ty_i[j] * y_lambda[j];
-        }
-        let omega_terms = if omega_in_zero_sum_form(s) {
-            omega_i[0] -= omega_i[1];
-            1
-        } else {
-            s
-        };
+        // The zero-sum forms ([`PairTerms`]): column s − 1 subtracted from the others, then left out.
+        let (y_zs, omega_zs) = (y_in_zero_sum_form::<S>(), omega_in_zero_sum_form::<S>());
+        let (ty_last, omega_last) = (ty_i[s - 1], omega_i[s - 1]);
         let (mut coll, mut drive) = (0.0, 0.0);
-        for j in 0..omega_terms {
-            drive += omega_i[j] * y_lambda[j];
-        }
         for j in 0..s {
             coll += kst_i[j] * t_i[j];
+            if !omega_zs || j + 1 < s {
+                if omega_zs {
+                    omega_i[j] -= omega_last;
+                }
+                drive += omega_i[j] * y_lambda[j];
+            }
             x_colsum[j] += tx_i[j];
+            if !y_zs || j + 1 < s {
+                if y_zs {
+                    ty_i[j] -= ty_last;
+                }
+                lambda_y += ty_i[j] * y_lambda[j];
+            }
             lambda_t += ct_i[j] * t_i[j];
         }
         rhs[i] += drive + temp * coll;
