@@ -5,7 +5,7 @@
 use crate::Error;
 use crate::contact::MomentFactors;
 use crate::hcs::HcsDerivatives;
-use crate::linalg::{Lu, Mat, sized};
+use crate::linalg::{Lu, Lu2, Mat, sized};
 use crate::nonuniform::{Nonuniform, first_max};
 use crate::pair::{Pairs, Thermal};
 
@@ -228,7 +228,8 @@ impl Constraint {
     /// whose rows hold B_i (i ≠ r) in the reduced layout, overwriting them with the
     /// full solution X. `operator` is K of [`load_reduced_operator`] in the reduced form, else ν.
     /// Reduced: for s = 2 the 1 × 1 system is one division (through `Lu` it would cost the run-time
-    /// dispatch of a 1 × 1 factorisation), for s = 1 the constraint alone gives X = 0; then
+    /// dispatch of a 1 × 1 factorisation), for s = 3 the 2 × 2 system by [`Lu2`] in registers, for
+    /// s = 1 the constraint alone gives X = 0; then
     /// X_r = −Σ_{i≠r} X_i. Full: ν + shift·I with row r replaced by ones (and B_r = 0).
     #[inline(always)]
     fn solve<const S: usize, const C: usize>(
@@ -255,14 +256,27 @@ impl Constraint {
                 return Ok(());
             }
             2 => {
+                // The verdict of `Lu::factor`: pivot·(1/pivot) finite (the pivot finite and
+                // invertible); the solution itself is checked with the outputs (`Lu::substitute`).
                 let pivot = operator.as_slice()[0] + shift;
                 let inv = 1.0 / pivot;
-                let y = &mut b.as_mut_slice()[..cols];
-                for x in y.iter_mut() {
+                let q = pivot * inv;
+                #[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
+                if q - q != 0.0 {
+                    return Err(Error::Singular { system });
+                }
+                for x in &mut b.as_mut_slice()[..cols] {
                     *x *= inv;
                 }
-                if pivot == 0.0 || !crate::linalg::all_finite(y) {
-                    return Err(Error::Singular { system });
+            }
+            3 => {
+                // The 2 × 2 reduced systems factorised in registers (`Lu2`: the elimination,
+                // verdict and substitution of `Lu::factor`/`Lu::substitute` for n = 2, the same bits).
+                let k: &[f64; 4] = operator.as_slice()[..4].try_into().expect("2 × 2");
+                let lu = Lu2::factor([k[0] + shift, k[1], k[2], k[3] + shift]).ok_or(Error::Singular { system })?;
+                let (b0, b1) = b.as_mut_slice()[..2 * cols].split_at_mut(cols);
+                for (x0, x1) in b0.iter_mut().zip(b1) {
+                    [*x0, *x1] = lu.solve([*x0, *x1]);
                 }
             }
             _ => {
