@@ -11,7 +11,7 @@
 
 use crate::Error;
 use crate::contact::{ContactModel, MomentFactors, moments_sized, pair_polynomial};
-use crate::linalg::{Lu, Mat, sized};
+use crate::linalg::{Lu, Lu2, Mat, sized};
 use crate::pair::Pairs;
 
 /// The name of the I_ijℓ system in `Error::Singular`.
@@ -300,21 +300,35 @@ impl Nonuniform {
             }),
             None => load_laplacian_rows::<S>(p, r, lap, rhs, |i, row| reduced_source_row::<S>(p, &self.dmu, i, row)),
         }
-        if m == 1 {
-            // s = 2: the 1 × 1 system by one division (routing it through `Lu` costs ≈ 110
-            // instructions per state in dispatch and call frames).
-            // A zero pivot makes every quotient non-finite (x/0 = ±∞, 0/0 = NaN), so the check of
-            // the results covers it; an infinite one would give finite zeros, hence its own check.
-            let pivot = lap[0];
-            for x in rhs.iter_mut() {
-                *x /= pivot;
+        match m {
+            1 => {
+                // s = 2: the 1 × 1 system by one division (routing it through `Lu` costs ≈ 110
+                // instructions per state in dispatch and call frames).
+                // A zero pivot makes every quotient non-finite (x/0 = ±∞, 0/0 = NaN), so the check
+                // of the results covers it; an infinite one would give finite zeros, hence its own
+                // check.
+                let pivot = lap[0];
+                for x in rhs.iter_mut() {
+                    *x /= pivot;
+                }
+                if !(pivot.is_finite() && crate::linalg::all_finite(rhs)) {
+                    return Err(Error::Singular { system: SYSTEM });
+                }
             }
-            if !(pivot.is_finite() && crate::linalg::all_finite(rhs)) {
-                return Err(Error::Singular { system: SYSTEM });
+            2 => {
+                // s = 3: the 2 × 2 system in registers (`Lu2`: the elimination, verdict and
+                // substitution of `Lu::factor`/`Lu::substitute` for n = 2, the same bits).
+                let lap: &[f64; 4] = (&*lap).try_into().expect("2 × 2");
+                let lu = Lu2::factor(*lap).ok_or(Error::Singular { system: SYSTEM })?;
+                let (b0, b1) = rhs.split_at_mut(s);
+                for (x0, x1) in b0.iter_mut().zip(b1) {
+                    [*x0, *x1] = lu.solve([*x0, *x1]);
+                }
             }
-        } else {
-            self.lu.factor_reduced::<S>(SYSTEM)?;
-            self.lu.substitute_reduced::<S>(&mut self.rhs);
+            _ => {
+                self.lu.factor_reduced::<S>(SYSTEM)?;
+                self.lu.substitute_reduced::<S>(&mut self.rhs);
+            }
         }
         let rhs = &self.rhs.as_slice()[..m * s];
         let a = &mut self.a[..s * s];
