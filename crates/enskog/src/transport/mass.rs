@@ -209,15 +209,30 @@ impl Constraint {
         Self { r, s: sized::<S>(s), reduced: S > 0 }
     }
 
+    /// Whether the reduced systems are solved in registers on the rows of the full layout
+    /// (s ≤ 3, see [`Constraint::solve`]), so that no rows move.
+    #[inline(always)]
+    fn in_place(&self) -> bool {
+        self.reduced && self.s <= 3
+    }
+
+    /// The reduced index ii ↔ species: ii itself, except that the last species s − 1 takes the
+    /// index of the eliminated r.
+    #[inline(always)]
+    fn species(&self, ii: usize) -> usize {
+        if ii == self.r { self.s - 1 } else { ii }
+    }
+
     /// The reduced layout of the right-hand sides has s − 1 rows: row i for each i ≠ r, except
     /// that the last species s − 1 takes the row of the eliminated r (so that going between the
     /// layouts moves one row). This moves right-hand sides written in the full layout (rows
-    /// i = 0…s−1, `C` columns, 0: any; row r is not used) into the reduced layout.
+    /// i = 0…s−1, `C` columns, 0: any; row r is not used) into the reduced layout (s ≥ 4; for
+    /// s ≤ 3 the solve reads the full layout, [`Constraint::in_place`]).
     #[inline(always)]
     fn compact_rows<const C: usize>(&self, x: &mut [f64]) {
         let (r, s) = (self.r, self.s);
         let cols = sized::<C>(x.len() / s);
-        if self.reduced && r != s - 1 {
+        if self.reduced && !self.in_place() && r != s - 1 {
             for j in 0..cols {
                 x[r * cols + j] = x[(s - 1) * cols + j];
             }
@@ -225,12 +240,14 @@ impl Constraint {
     }
 
     /// Solves the constrained system with operator ν + shift·I for the `C` columns (0: any) of `b`,
-    /// whose rows hold B_i (i ≠ r) in the reduced layout, overwriting them with the
-    /// full solution X. `operator` is K of [`load_reduced_operator`] in the reduced form, else ν.
-    /// Reduced: for s = 2 the 1 × 1 system is one division (through `Lu` it would cost the run-time
-    /// dispatch of a 1 × 1 factorisation), for s = 3 the 2 × 2 system by [`Lu2`] in registers, for
-    /// s = 1 the constraint alone gives X = 0; then
-    /// X_r = −Σ_{i≠r} X_i. Full: ν + shift·I with row r replaced by ones (and B_r = 0).
+    /// whose rows hold B_i (i ≠ r) in the reduced layout (s ≥ 4) or in the full layout (s ≤ 3),
+    /// overwriting them with the full solution X. `operator` is K of [`load_reduced_operator`] in
+    /// the reduced form, else ν.
+    /// Reduced: for s = 2 the 1 × 1 system is one multiplication by the reciprocal pivot (through
+    /// `Lu` it would cost the run-time dispatch of a 1 × 1 factorisation), for s = 3 the 2 × 2
+    /// system by [`Lu2`] in registers, both on the rows i ≠ r of `b` where they stand, for s = 1
+    /// the constraint alone gives X = 0; then X_r = −Σ_{i≠r} X_i (summed in the reduced order).
+    /// Full: ν + shift·I with row r replaced by ones (and B_r = 0).
     #[inline(always)]
     fn solve<const S: usize, const C: usize>(
         &self,
@@ -265,19 +282,28 @@ impl Constraint {
                 if q - q != 0.0 {
                     return Err(Error::Singular { system });
                 }
-                for x in &mut b.as_mut_slice()[..cols] {
-                    *x *= inv;
+                let x = &mut b.as_mut_slice()[..2 * cols];
+                let o = 1 - r;
+                for j in 0..cols {
+                    let v = x[o * cols + j] * inv;
+                    x[o * cols + j] = v;
+                    x[r * cols + j] = -v;
                 }
+                return Ok(());
             }
             3 => {
                 // The 2 × 2 reduced systems factorised in registers (`Lu2`: the elimination,
                 // verdict and substitution of `Lu::factor`/`Lu::substitute` for n = 2, the same bits).
                 let k: &[f64; 4] = operator.as_slice()[..4].try_into().expect("2 × 2");
                 let lu = Lu2::factor([k[0] + shift, k[1], k[2], k[3] + shift]).ok_or(Error::Singular { system })?;
-                let (b0, b1) = b.as_mut_slice()[..2 * cols].split_at_mut(cols);
-                for (x0, x1) in b0.iter_mut().zip(b1) {
-                    [*x0, *x1] = lu.solve([*x0, *x1]);
+                let (o0, o1) = (self.species(0), self.species(1));
+                let x = &mut b.as_mut_slice()[..3 * cols];
+                for j in 0..cols {
+                    let [x0, x1] = lu.solve([x[o0 * cols + j], x[o1 * cols + j]]);
+                    (x[o0 * cols + j], x[o1 * cols + j]) = (x0, x1);
+                    x[r * cols + j] = -(x0 + x1);
                 }
+                return Ok(());
             }
             _ => {
                 lu.load_shifted_reduced::<S>(operator, shift);
