@@ -287,49 +287,64 @@ impl Nonuniform {
             }
         };
         let r = first_max(&p.n[..s]); // `Pairs::most_abundant` over the s entries
+        // s ≤ 3 (compile-time): the source rows go straight to the rows i ≠ r of `a` and are
+        // solved there in registers; otherwise in the reduced layout of `rhs`, then copied.
+        let in_place = S > 0 && S <= 3;
         let lap = &mut self.lu.matrix().as_mut_slice()[..m * m];
-        let rhs = &mut self.rhs.as_mut_slice()[..m * s];
+        let rhs = if in_place { &mut self.a[..s * s] } else { &mut self.rhs.as_mut_slice()[..m * s] };
         // d and the exponents k_a of the monomial weights of each model (see
         // `ContactModel::polynomials`); the model resolved outside the row loop.
         match factors {
-            Some(f) if p.model == ContactModel::Bmcsl => load_laplacian_rows::<S>(p, r, lap, rhs, |i, row| {
-                moment_source_row::<S, 3, 3, 2>(p, &hessian, f, i, row)
-            }),
-            Some(f) => load_laplacian_rows::<S>(p, r, lap, rhs, |i, row| {
+            Some(f) if p.model == ContactModel::Bmcsl => {
+                load_laplacian_rows::<S>(p, r, in_place, lap, rhs, |i, row| {
+                    moment_source_row::<S, 3, 3, 2>(p, &hessian, f, i, row)
+                })
+            }
+            Some(f) => load_laplacian_rows::<S>(p, r, in_place, lap, rhs, |i, row| {
                 moment_source_row::<S, 2, 1, 2>(p, &hessian, f, i, row)
             }),
-            None => load_laplacian_rows::<S>(p, r, lap, rhs, |i, row| reduced_source_row::<S>(p, &self.dmu, i, row)),
+            None => load_laplacian_rows::<S>(p, r, in_place, lap, rhs, |i, row| {
+                reduced_source_row::<S>(p, &self.dmu, i, row)
+            }),
         }
-        match m {
-            1 => {
-                // s = 2: the 1 × 1 system by one division (routing it through `Lu` costs ≈ 110
-                // instructions per state in dispatch and call frames).
-                // A zero pivot makes every quotient non-finite (x/0 = ±∞, 0/0 = NaN), so the check
-                // of the results covers it; an infinite one would give finite zeros, hence its own
-                // check.
-                let pivot = lap[0];
-                for x in rhs.iter_mut() {
-                    *x /= pivot;
+        if in_place {
+            let a = &mut self.a[..s * s];
+            match m {
+                1 => {
+                    // s = 2: the 1 × 1 system by one division (routing it through `Lu` costs ≈ 110
+                    // instructions per state in dispatch and call frames), on the row of the
+                    // other species o. A zero pivot makes every quotient non-finite (x/0 = ±∞,
+                    // 0/0 = NaN), so the check of the results covers it; an infinite one would
+                    // give finite zeros, hence its own check.
+                    let pivot = lap[0];
+                    let o = 1 - r;
+                    let row_o = &mut a[o * s..(o + 1) * s];
+                    for x in row_o.iter_mut() {
+                        *x /= pivot;
+                    }
+                    if !(pivot.is_finite() && crate::linalg::all_finite(row_o)) {
+                        return Err(Error::Singular { system: SYSTEM });
+                    }
                 }
-                if !(pivot.is_finite() && crate::linalg::all_finite(rhs)) {
-                    return Err(Error::Singular { system: SYSTEM });
+                _ => {
+                    // s = 3: the 2 × 2 system in registers (`Lu2`: the elimination, verdict and
+                    // substitution of `Lu::factor`/`Lu::substitute` for n = 2, the same bits), on
+                    // the rows of the species of reduced index 0 and 1.
+                    let lap: &[f64; 4] = (&*lap).try_into().expect("2 × 2");
+                    let lu = Lu2::factor(*lap).ok_or(Error::Singular { system: SYSTEM })?;
+                    let species = |ii: usize| if ii == r { s - 1 } else { ii };
+                    let (o0, o1) = (species(0), species(1));
+                    for j in 0..s {
+                        let [x0, x1] = lu.solve([a[o0 * s + j], a[o1 * s + j]]);
+                        (a[o0 * s + j], a[o1 * s + j]) = (x0, x1);
+                    }
                 }
             }
-            2 => {
-                // s = 3: the 2 × 2 system in registers (`Lu2`: the elimination, verdict and
-                // substitution of `Lu::factor`/`Lu::substitute` for n = 2, the same bits).
-                let lap: &[f64; 4] = (&*lap).try_into().expect("2 × 2");
-                let lu = Lu2::factor(*lap).ok_or(Error::Singular { system: SYSTEM })?;
-                let (b0, b1) = rhs.split_at_mut(s);
-                for (x0, x1) in b0.iter_mut().zip(b1) {
-                    [*x0, *x1] = lu.solve([*x0, *x1]);
-                }
-            }
-            _ => {
-                self.lu.factor_reduced::<S>(SYSTEM)?;
-                self.lu.substitute_reduced::<S>(&mut self.rhs);
-            }
+            a[r * s..(r + 1) * s].fill(0.0);
+            return Ok(());
         }
+        self.lu.factor_reduced::<S>(SYSTEM)?;
+        self.lu.substitute_reduced::<S>(&mut self.rhs);
         let rhs = &self.rhs.as_slice()[..m * s];
         let a = &mut self.a[..s * s];
         a[r * s..(r + 1) * s].fill(0.0);
@@ -440,12 +455,14 @@ impl Nonuniform {
 /// The rows of the reduced Laplacian system of [`Nonuniform::solve_laplacian`]: for each equation
 /// i ≠ r, at the reduced index ii(i) = i except that the last species s − 1 takes the index of r,
 /// the matrix row (diagonal Σ_{l≠i} W_il, off-diagonal −W_il at ii(l) for l ≠ i, r;
-/// W_il = n_l σ_il^d χ_il) and the source row `source(i, ·)` = R̃_ij over j. The loops run over the
+/// W_il = n_l σ_il^d χ_il) and the source row `source(i, ·)` = R̃_ij over j, at row ii(i) of `rhs`
+/// ((s−1) × s), or at row i when `full_layout` (s × s, row r untouched). The loops run over the
 /// species i and l (compile-time bounds and indices when s is; only ii(s − 1) = r is not).
 #[inline(always)]
 fn load_laplacian_rows<const S: usize>(
     p: &Pairs,
     r: usize,
+    full_layout: bool,
     lap: &mut [f64],
     rhs: &mut [f64],
     mut source: impl FnMut(usize, &mut [f64]),
@@ -453,14 +470,15 @@ fn load_laplacian_rows<const S: usize>(
     let s = sized::<S>(p.s);
     let m = s - 1;
     let (n, sigma_d, chi) = (&p.n[..s], &p.sigma_d[..s * s], &p.chi[..s * s]);
-    let (lap, rhs) = (&mut lap[..m * m], &mut rhs[..m * s]);
+    let (lap, rhs) = (&mut lap[..m * m], &mut rhs[..if full_layout { s * s } else { m * s }]);
     let reduced = |i: usize| if i == s - 1 { r } else { i };
     for i in 0..s {
         if i == r {
             continue;
         }
         let ii = reduced(i);
-        source(i, &mut rhs[ii * s..(ii + 1) * s]);
+        let k = if full_layout { i } else { ii };
+        source(i, &mut rhs[k * s..(k + 1) * s]);
         let (sd_i, chi_i, row) =
             (&sigma_d[i * s..(i + 1) * s], &chi[i * s..(i + 1) * s], &mut lap[ii * m..(ii + 1) * m]);
         let mut diagonal = 0.0;
