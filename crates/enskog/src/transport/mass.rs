@@ -398,8 +398,12 @@ fn add_combination<const S: usize>(out: &mut [f64], c: &[f64], x: &[f64]) {
 /// μ_il g_il = ε_li σ_il^dχ_il.
 ///
 /// Mass-flux collision matrix, spec §8.1:
-/// ν_ij = (2B/d)[δ_ij Σ_k n_kχ_ikσ_ik^(d−1)μ_ki(1+α_ik)w_ik − n_iχ_ijσ_ij^(d−1)μ_ij(1+α_ij)w_ij]
-/// (column sums vanish: Σ_i ν_ij = 0).
+/// ν_ij = (2B/d)[δ_ij Σ_k n_kχ_ikσ_ik^(d−1)μ_ki(1+α_ik)w_ik − n_iχ_ijσ_ij^(d−1)μ_ij(1+α_ij)w_ij].
+/// Its column sums vanish, Σ_i ν_ij = 0 (χ, σ, α and w are symmetric: the k = i term of the
+/// diagonal sum of column j is the term i of its off-diagonal entries), so the diagonal is
+/// evaluated as ν_jj = −Σ_{i≠j} ν_ij = (2B/d) Σ_{i≠j} n_iχ_ijσ_ij^(d−1)μ_ij(1+α_ij)w_ij, a sum of
+/// non-negative terms (the direct form cancels its k = j term against the off-diagonal formula at
+/// i = j).
 ///
 /// Partial pressures p_i = n_iT_i + 𝓑₂ Σ_j n_in_jχ_ijσ_ij^d μ_ij(1+α_ij) T_j = n_iT_i + Σ_j (C_ij/d) T_j
 /// (Σ_i p_i = p; spec §8.2).
@@ -432,6 +436,14 @@ fn pair_pass<const S: usize>(
     let b2 = p.c.b2;
     dp.fill(0.0);
     let mut q = [0.0; 2];
+    // ½n_l once per species for the compile-time sizes, so that ½A_il/d = (A_il/(d n_l))·(½n_l)
+    // is one product per pair (the same bits as ½·(A_il/(d n_l))·n_l: the factor ½ is exact).
+    let mut half_n = [0.0; COMPILE_TIME_SIZES];
+    if S > 0 {
+        for (h, &nl) in half_n.iter_mut().zip(n) {
+            *h = 0.5 * nl;
+        }
+    }
     for i in 0..s {
         let (chi_i, eps_i) = (row(chi, i, s), row(eps, i, s));
         let (sd_i, sdm1_i, w_i) = (row(sigma_d, i, s), row(sigma_dm1, i, s), row(w, i, s));
@@ -440,14 +452,14 @@ fn pair_pass<const S: usize>(
         let (ni, ti) = (n[i], t_i[i]);
         let (niti, b2ni, cni) = (ni * ti, b2 * ni, c_nu * ni);
         // h_i = Σ_l μ_li g_il n_l.
-        let (mut diag, mut hi, mut pc, mut q0, mut q1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let (mut hi, mut pc, mut q0, mut q1) = (0.0, 0.0, 0.0, 0.0);
         let f_i = f.map(|[f0, f1]| [row(f0, i, s), row(f1, i, s)]);
         for l in 0..s {
             let (nl, tl) = (n[l], t_i[l]);
             let (e_il, e_li) = (eps_i[l], eps[l * s + i]);
-            let gv = chi_i[l] * sdm1_i[l] * w_i[l];
-            diag += nl * e_il * gv;
-            nu_i[l] = -cni * e_li * gv;
+            if l != i {
+                nu_i[l] = -cni * e_li * (chi_i[l] * sdm1_i[l] * w_i[l]);
+            }
             let es = e_il * sd_i[l];
             let g_li = es * chi_i[l];
             let g_il = e_li * sd_i[l] * chi_i[l];
@@ -455,7 +467,7 @@ fn pair_pass<const S: usize>(
             let v = bg * tl;
             let a_over_n = b2 * u + v;
             src_i[l] = a_over_n;
-            ha_i[l] = 0.5 * a_over_n * nl;
+            ha_i[l] = a_over_n * if S > 0 { half_n[l] } else { 0.5 * nl };
             c_i[l] = bg * nl;
             pc += v * nl;
             hi += g_li * nl;
@@ -468,7 +480,7 @@ fn pair_pass<const S: usize>(
                 q1 += k * f1_i[l];
             }
         }
-        nu_i[i] += c_nu * diag;
+        nu_i[i] = 0.0; // the diagonal from the column sums, below
         pi[i] = niti + pc;
         c_i[i] += ni;
         src_i[i] += ti;
@@ -477,6 +489,12 @@ fn pair_pass<const S: usize>(
         // T_i h_i (the δ_aj term) and n_i h_i ∂T_i/∂n_j, over the contiguous row i of ∂T/∂n.
         dp[i] += ti * hi;
         axpy::<S>(dp, ni * hi, row(dt, i, s));
+    }
+    // ν_jj = −Σ_{i≠j} ν_ij (the column sums of ν vanish; every −ν_ij ≥ 0), over the whole column
+    // with the zero left on the diagonal (a filtered sum measured +0.1k at s = 5).
+    for j in 0..s {
+        let diagonal = (0..s).fold(0.0, |d, i| d - nu[i * s + j]);
+        nu[j * s + j] = diagonal;
     }
     q
 }
