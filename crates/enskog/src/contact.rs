@@ -261,11 +261,19 @@ pub(crate) struct ContactPolynomials {
 }
 
 impl ContactPolynomials {
-    /// (χ, ∂χ/∂X₀, ∂χ/∂X₁) at D, by Horner.
+    /// (χ, ∂χ/∂X₀, ∂χ/∂X₁) at D, by Horner, for the model of dimension `DIM` with the terms that
+    /// vanish in its polynomials ([`ContactModel::polynomials`]) skipped: BMCSL (d = 3) quadratics
+    /// with ∂χ/∂ξ₂ = D(c₁ + c₂D); Jenkins–Mancini (d = 2) linear with ∂χ/∂M₁ = c₁D (the same bits as
+    /// the full Horner form: the skipped terms add or multiply exact zeros).
     #[inline(always)]
-    fn at(&self, d: f64) -> [f64; 3] {
-        let p = |c: &[f64; 3]| (c[2] * d + c[1]) * d + c[0];
-        [p(&self.chi), p(&self.dchi_dx[0]), p(&self.dchi_dx[1])]
+    fn at<const DIM: usize>(&self, d: f64) -> [f64; 3] {
+        let (chi, [f0, f1]) = (&self.chi, &self.dchi_dx);
+        if DIM == 3 {
+            let p = |c: &[f64; 3]| (c[2] * d + c[1]) * d + c[0];
+            [p(chi), p(f0), (f1[2] * d + f1[1]) * d]
+        } else {
+            [chi[1] * d + chi[0], f0[1] * d, f1[1] * d + f1[0]]
+        }
     }
 }
 
@@ -572,14 +580,20 @@ impl ContactValues {
         self.moments = moments_sized::<S>(sigma, n);
         let poly = model.polynomials(self.moments);
         self.monomial = poly.weight;
-        // The exponents k_a of each model's weights (see `ContactModel::polynomials`) at compile time.
-        match model {
-            ContactModel::Bmcsl => self.fill_weights::<S, 3, 2>(sigma),
-            ContactModel::JenkinsMancini => self.fill_weights::<S, 1, 2>(sigma),
-        }
+        // The polynomial degrees and the exponents k_a of each model's weights (see
+        // `ContactModel::polynomials`) at compile time.
         let [fa, fb] = &mut self.dchi_dx;
         let out = [&mut self.chi[..s * s], &mut fa[..s * s], &mut fb[..s * s]];
-        pairwise_sized::<S>(sigma, out, |d_ij| poly.at(d_ij));
+        match model {
+            ContactModel::Bmcsl => {
+                pairwise_sized::<S>(sigma, out, |d_ij| poly.at::<3>(d_ij));
+                self.fill_weights::<S, 3, 2>(sigma);
+            }
+            ContactModel::JenkinsMancini => {
+                pairwise_sized::<S>(sigma, out, |d_ij| poly.at::<2>(d_ij));
+                self.fill_weights::<S, 1, 2>(sigma);
+            }
+        }
         self.factored = true;
     }
 
