@@ -149,9 +149,9 @@ impl MassFlux {
         c.solve::<S, 1>(lu, operator, -zeta0, &mut self.thermal_diffusion, system)?;
 
         // Mobility, spec §9: Σ_l (ν_il + ½ζ⁽⁰⁾δ_il) D_lj^F = −(ρ_i/m_j)(δ_ij − ρ_j/ρ)
-        // = (ρ_i/ρ) n_j − δ_ij n_i.
+        // = (ρ_i/ρ) n_j − δ_ij n_i, for the rows i ≠ r (row r is replaced by the constraint).
         let df = &mut self.force_mobility.as_mut_slice()[..s * s];
-        for (i, df_i) in df.chunks_exact_mut(s).enumerate() {
+        for (i, df_i) in df.chunks_exact_mut(s).enumerate().filter(|&(i, _)| i != c.r) {
             for (v, &nj) in df_i.iter_mut().zip(n) {
                 *v = x[i] * nj;
             }
@@ -171,6 +171,7 @@ impl MassFlux {
             [w, z],
             self.thermal_diffusion.as_slice(),
             rho,
+            c.r,
             &mut self.mutual_diffusion,
         );
         c.compact_rows::<S>(self.mutual_diffusion.as_mut_slice());
@@ -552,7 +553,9 @@ fn pressure_derivatives<const S: usize>(
 /// + C_il ∂T_l/∂n_j)/d.
 ///
 /// On entry `out` holds the local part δ_ijT_i + A_ij/(d n_j) (from [`pair_pass`]); n_i ∂T_i/∂n_j
-/// enters the product with ∂T/∂n through the diagonal of `tab.c`.
+/// enters the product with ∂T/∂n through the diagonal of `tab.c`. Only the rows i ≠ r are
+/// evaluated (r: the species whose equation the constraint replaces, [`Constraint`]; row r keeps
+/// what it holds, which no solve reads).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn diffusion_rhs<const S: usize>(
@@ -564,6 +567,7 @@ fn diffusion_rhs<const S: usize>(
     tab_j: [&mut [f64]; 2],
     thermal_diffusion: &[f64],
     rho: f64,
+    r: usize,
     out: &mut Mat,
 ) {
     let s = sized::<S>(p.s);
@@ -581,7 +585,8 @@ fn diffusion_rhs<const S: usize>(
         w[j] = rho / m[j];
         z[j] = rho * w[j] * dzeta0[j];
     }
-    for i in 0..s {
+    // Row r is skipped: its equation is replaced by the constraint, so no solve reads it.
+    for i in (0..s).filter(|&i| i != r) {
         let out_i = row_mut(out, i, s);
         // Σ_l (C_il/d + δ_il n_i) ∂T_l/∂n_j over contiguous rows of ∂T/∂n.
         add_combination::<S>(out_i, row(c_il, i, s), dt);
