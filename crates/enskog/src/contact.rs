@@ -65,15 +65,25 @@ impl ContactValue for Bmcsl {
     /// reciprocal 1/y that G also needs); in the moments, ∂²(βf^ex)/∂M_a∂M_b = (π/6) H_ab.
     #[inline]
     fn moment_hessian(&self, moments: [f64; 4]) -> [[f64; 4]; 4] {
+        Self::scaled_moment_hessian(moments, 1.0)
+    }
+}
+
+impl Bmcsl {
+    /// `scale` times [`ContactValue::moment_hessian`] (the factor folded into the π/6 of every
+    /// entry: scale = 1 gives its bits).
+    #[inline]
+    fn scaled_moment_hessian(moments: [f64; 4], scale: f64) -> [[f64; 4]; 4] {
         let c = std::f64::consts::PI / 6.0;
         let [x0, x1, x2, x3] = moments.map(|m| m * c);
         let iy = 1.0 / (1.0 - x3);
         let iy2 = iy * iy;
         let (g, g1, g2) = bmcsl_g_derivatives(x3, iy);
         let mut h = [[0.0; 4]; 4];
+        let cs = c * scale;
         let mut set = |a: usize, b: usize, v: f64| {
-            h[a][b] = c * v;
-            h[b][a] = c * v;
+            h[a][b] = cs * v;
+            h[b][a] = cs * v;
         };
         set(0, 3, iy);
         set(1, 2, 3.0 * iy);
@@ -199,6 +209,13 @@ impl ContactValue for JenkinsMancini {
     /// h′ = (8+φ)/(8(1−φ)²), h″ = (17+φ)/(8(1−φ)³) (docs/theory.md §2): F₀₂ = k/(1−φ), F₁₁ = 2h/M₂,
     /// F₁₂ = 2M₁(kh′/M₂ − h/M₂²), F₂₂ = M₀k²/(1−φ)² + M₁²(2h/M₂³ − 2kh′/M₂² + k²h″/M₂).
     fn moment_hessian(&self, moments: [f64; 4]) -> [[f64; 4]; 4] {
+        Self::scaled_moment_hessian(moments, 1.0)
+    }
+}
+
+impl JenkinsMancini {
+    /// `scale` times [`ContactValue::moment_hessian`] (scale = 1 gives its bits).
+    fn scaled_moment_hessian(moments: [f64; 4], scale: f64) -> [[f64; 4]; 4] {
         let [m0, m1, m2, _] = moments;
         let k = std::f64::consts::PI / 4.0;
         let phi = k * m2;
@@ -207,13 +224,18 @@ impl ContactValue for JenkinsMancini {
         let h1 = (8.0 + phi) / (8.0 * y * y);
         let h2 = (17.0 + phi) / (8.0 * y * y * y);
         let mut f = [[0.0; 4]; 4];
-        f[0][2] = k / y;
-        f[2][0] = f[0][2];
-        f[1][1] = 2.0 * h / m2;
-        f[1][2] = 2.0 * m1 * (k * h1 / m2 - h / (m2 * m2));
-        f[2][1] = f[1][2];
-        f[2][2] =
-            m0 * k * k / (y * y) + m1 * m1 * (2.0 * h / (m2 * m2 * m2) - 2.0 * k * h1 / (m2 * m2) + k * k * h2 / m2);
+        let mut set = |a: usize, b: usize, v: f64| {
+            f[a][b] = scale * v;
+            f[b][a] = scale * v;
+        };
+        set(0, 2, k / y);
+        set(1, 1, 2.0 * h / m2);
+        set(1, 2, 2.0 * m1 * (k * h1 / m2 - h / (m2 * m2)));
+        set(
+            2,
+            2,
+            m0 * k * k / (y * y) + m1 * m1 * (2.0 * h / (m2 * m2 * m2) - 2.0 * k * h1 / (m2 * m2) + k * k * h2 / m2),
+        );
         f
     }
 }
@@ -408,6 +430,16 @@ impl ContactModel {
         match self {
             Self::Bmcsl => Bmcsl.moment_hessian(moments),
             Self::JenkinsMancini => JenkinsMancini.moment_hessian(moments),
+        }
+    }
+
+    /// `scale` · H_ab of [`ContactModel::moment_hessian`], the factor folded into each entry (the
+    /// I_ijℓ sources need (2/V_d) H: one product per entry instead of one per use).
+    #[inline(always)]
+    pub(crate) fn scaled_moment_hessian(self, moments: [f64; 4], scale: f64) -> [[f64; 4]; 4] {
+        match self {
+            Self::Bmcsl => Bmcsl::scaled_moment_hessian(moments, scale),
+            Self::JenkinsMancini => JenkinsMancini::scaled_moment_hessian(moments, scale),
         }
     }
 

@@ -280,7 +280,8 @@ impl Nonuniform {
         let m = s - 1;
         let factors = p.contact.moment_factors();
         let hessian = match factors {
-            Some(f) => p.model.moment_hessian(f.moments),
+            // (2/V_d) H, the scaled Hessian of `moment_source_row`.
+            Some(f) => p.model.scaled_moment_hessian(f.moments, 2.0 / p.c.v_d),
             None => {
                 p.model.chemical_potential_jacobian_sized::<S>(&p.diameter, &p.n, &mut self.dmu);
                 [[0.0; 4]; 4]
@@ -535,10 +536,9 @@ fn source_coefficients<const D: usize>(p: &Pairs, moments: [f64; 4]) -> ([[f64; 
     debug_assert_eq!(p.d.get(), D);
     let d = D;
     let poly = p.model.polynomials(moments);
-    let h = p.model.moment_hessian(moments);
+    let h = p.model.scaled_moment_hessian(moments, 2.0 / p.c.v_d); // (2/V_d)H
     let c = pair_polynomial(d, &poly.chi);
-    let cv = 2.0 / p.c.v_d;
-    let mut q: [[f64; 4]; 4] = std::array::from_fn(|a| std::array::from_fn(|b| cv * h[a][b] - 2.0 * c[a][b]));
+    let mut q: [[f64; 4]; 4] = std::array::from_fn(|a| std::array::from_fn(|b| h[a][b] - 2.0 * c[a][b]));
     for (f, &(w, k)) in poly.dchi_dx.iter().zip(&poly.weight) {
         let cm_a = times::<D>(&pair_polynomial(d, f), &moments);
         for (q_a, cm) in q.iter_mut().zip(cm_a) {
@@ -591,13 +591,14 @@ fn chi_moment_sums(n: &[f64], sd_i: &[f64], f: [&[f64]; 2]) -> (f64, f64) {
 }
 
 /// Row i of R̃_ij (spec §10.2, as [`reduced_source_row`]) for a built-in contact model in d = D
-/// dimensions, from its moment Hessian `h` and the rank-2 form of ∂χ whose weights w_a,j have the
+/// dimensions, from its moment Hessian scaled by 2/V_d, `h` = (2/V_d)H
+/// ([`ContactModel::scaled_moment_hessian`]), and the rank-2 form of ∂χ whose weights w_a,j have the
 /// exponents k_a = (K0, K1), for s = S known at compile time (S = 0: any s). With ∂βμ_i^ex/∂n_j = Σ_b w_b σ_j^b
 /// ([`ContactModel::chemical_potential_coefficients`]) and w_a,j = c_a σ_j^{k_a}, the two sums that
 /// do not involve the pair (i, j) are one polynomial of degree D in σ_j:
 ///
 /// R̃_ij = P_i(σ_j) − 2σ_ij^d χ_ij, P_i(x) = Σ_b v_b x^b, v_b = (2/V_d) w_b − Σ_a b_a c_a δ_{b,k_a},
-/// b_a = Σ_l n_l σ_il^d F_a,il
+/// b_a = Σ_l n_l σ_il^d F_a,il ((2/V_d) w_b = Σ_a σ_i^a ((2/V_d)H)_ab, the factor in the Hessian)
 ///
 /// (Horner; only the s − 1 rows i ≠ r of the Laplacian system are evaluated, no s × s Jacobian).
 #[inline(always)]
@@ -609,12 +610,11 @@ fn moment_source_row<const S: usize, const D: usize, const K0: usize, const K1: 
     row: &mut [f64],
 ) {
     let s = sized::<S>(p.s);
-    let c = 2.0 / p.c.v_d;
     let (n, sigma, row) = (&p.n[..s], &p.diameter[..s], &mut row[..s]);
     let range = i * s..(i + 1) * s;
     let (sd_i, chi_i) = (&p.sigma_d[range.clone()], &p.chi[range.clone()]);
     let (b0, b1) = chi_moment_sums(n, sd_i, [&f.dchi_dx[0][range.clone()], &f.dchi_dx[1][range]]);
-    let mut v = ContactModel::chemical_potential_coefficients::<D>(h, sigma[i]).map(|w| c * w);
+    let mut v = ContactModel::chemical_potential_coefficients::<D>(h, sigma[i]);
     debug_assert_eq!(f.monomial.map(|(_, k)| k), [K0, K1]);
     let [(c0, _), (c1, _)] = f.monomial;
     v[K0] -= b0 * c0;
