@@ -312,19 +312,21 @@ impl Nonuniform {
             let a = &mut self.a[..s * s];
             match m {
                 1 => {
-                    // s = 2: the 1 × 1 system by one division (routing it through `Lu` costs ≈ 110
-                    // instructions per state in dispatch and call frames), on the row of the
-                    // other species o. A zero pivot makes every quotient non-finite (x/0 = ±∞,
-                    // 0/0 = NaN), so the check of the results covers it; an infinite one would
-                    // give finite zeros, hence its own check.
+                    // s = 2: the 1 × 1 system by one reciprocal (routing it through `Lu` costs
+                    // ≈ 110 instructions per state in dispatch and call frames), on the row of the
+                    // other species o, with the verdict of `Lu::factor`: pivot·(1/pivot) finite
+                    // (the pivot finite and invertible); the solution is checked with the
+                    // outputs, as after `Lu::substitute`.
                     let pivot = lap[0];
-                    let o = 1 - r;
-                    let row_o = &mut a[o * s..(o + 1) * s];
-                    for x in row_o.iter_mut() {
-                        *x /= pivot;
-                    }
-                    if !(pivot.is_finite() && crate::linalg::all_finite(row_o)) {
+                    let inv = 1.0 / pivot;
+                    let q = pivot * inv;
+                    #[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
+                    if q - q != 0.0 {
                         return Err(Error::Singular { system: SYSTEM });
+                    }
+                    let o = 1 - r;
+                    for x in &mut a[o * s..(o + 1) * s] {
+                        *x *= inv;
                     }
                 }
                 _ => {
