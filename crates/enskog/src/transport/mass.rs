@@ -401,7 +401,8 @@ fn add_combination<const S: usize>(out: &mut [f64], c: &[f64], x: &[f64]) {
 /// Mass-flux collision matrix, spec §8.1:
 /// ν_ij = (2B/d)[δ_ij Σ_k n_kχ_ikσ_ik^(d−1)μ_ki(1+α_ik)w_ik − n_iχ_ijσ_ij^(d−1)μ_ij(1+α_ij)w_ij].
 /// Its column sums vanish, Σ_i ν_ij = 0 (χ, σ, α and w are symmetric: the k = i term of the
-/// diagonal sum of column j is the term i of its off-diagonal entries), so the diagonal is
+/// diagonal sum of column j is the term i of its off-diagonal entries), so for the compile-time
+/// sizes (s ≤ 5; a run-time s keeps the direct form, which vectorises with the row) the diagonal is
 /// evaluated as ν_jj = −Σ_{i≠j} ν_ij = (2B/d) Σ_{i≠j} n_iχ_ijσ_ij^(d−1)μ_ij(1+α_ij)w_ij, a sum of
 /// non-negative terms (the direct form cancels its k = j term against the off-diagonal formula at
 /// i = j).
@@ -453,12 +454,17 @@ fn pair_pass<const S: usize>(
         let (ni, ti) = (n[i], t_i[i]);
         let (niti, b2ni, cni) = (ni * ti, b2 * ni, c_nu * ni);
         // h_i = Σ_l μ_li g_il n_l.
-        let (mut hi, mut pc, mut q0, mut q1) = (0.0, 0.0, 0.0, 0.0);
+        let (mut diag, mut hi, mut pc, mut q0, mut q1) = (0.0, 0.0, 0.0, 0.0, 0.0);
         let f_i = f.map(|[f0, f1]| [row(f0, i, s), row(f1, i, s)]);
         for l in 0..s {
             let (nl, tl) = (n[l], t_i[l]);
             let (e_il, e_li) = (eps_i[l], eps[l * s + i]);
-            if l != i {
+            if S == 0 {
+                // The direct diagonal for a run-time s (see below).
+                let gv = chi_i[l] * sdm1_i[l] * w_i[l];
+                diag += nl * e_il * gv;
+                nu_i[l] = -cni * e_li * gv;
+            } else if l != i {
                 nu_i[l] = -cni * e_li * (chi_i[l] * sdm1_i[l] * w_i[l]);
             }
             let es = e_il * sd_i[l];
@@ -481,7 +487,14 @@ fn pair_pass<const S: usize>(
                 q1 += k * f1_i[l];
             }
         }
-        nu_i[i] = 0.0; // the diagonal from the column sums, below
+        // The diagonal: from the column sums below for the compile-time sizes; for a run-time s
+        // the direct form, whose accumulator vectorises with the row (the column sums measured
+        // +0.3k instructions at s = 10).
+        if S == 0 {
+            nu_i[i] += c_nu * diag;
+        } else {
+            nu_i[i] = 0.0;
+        }
         pi[i] = niti + pc;
         c_i[i] += ni;
         src_i[i] += ti;
@@ -493,7 +506,7 @@ fn pair_pass<const S: usize>(
     }
     // ν_jj = −Σ_{i≠j} ν_ij (the column sums of ν vanish; every −ν_ij ≥ 0), over the whole column
     // with the zero left on the diagonal (a filtered sum measured +0.1k at s = 5).
-    for j in 0..s {
+    for j in (0..s).filter(|_| S > 0) {
         let diagonal = (0..s).fold(0.0, |d, i| d - nu[i * s + j]);
         nu[j * s + j] = diagonal;
     }
