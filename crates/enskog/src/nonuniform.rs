@@ -11,7 +11,7 @@
 
 use crate::Error;
 use crate::contact::{ContactModel, MomentFactors, moments_sized, pair_polynomial};
-use crate::linalg::{Lu, Mat, sized};
+use crate::linalg::{Lu, Lu2, Mat, sized};
 use crate::pair::Pairs;
 
 /// The name of the I_ijℓ system in `Error::Singular`.
@@ -280,42 +280,74 @@ impl Nonuniform {
         let m = s - 1;
         let factors = p.contact.moment_factors();
         let hessian = match factors {
-            Some(f) => p.model.moment_hessian(f.moments),
+            // (2/V_d) H, the scaled Hessian of `moment_source_row`.
+            Some(f) => p.model.scaled_moment_hessian(f.moments, 2.0 / p.c.v_d),
             None => {
                 p.model.chemical_potential_jacobian_sized::<S>(&p.diameter, &p.n, &mut self.dmu);
                 [[0.0; 4]; 4]
             }
         };
         let r = first_max(&p.n[..s]); // `Pairs::most_abundant` over the s entries
+        // s ≤ 3 (compile-time): the source rows go straight to the rows i ≠ r of `a` and are
+        // solved there in registers; otherwise in the reduced layout of `rhs`, then copied.
+        let in_place = S > 0 && S <= 3;
         let lap = &mut self.lu.matrix().as_mut_slice()[..m * m];
-        let rhs = &mut self.rhs.as_mut_slice()[..m * s];
+        let rhs = if in_place { &mut self.a[..s * s] } else { &mut self.rhs.as_mut_slice()[..m * s] };
         // d and the exponents k_a of the monomial weights of each model (see
         // `ContactModel::polynomials`); the model resolved outside the row loop.
         match factors {
-            Some(f) if p.model == ContactModel::Bmcsl => load_laplacian_rows::<S>(p, r, lap, rhs, |i, row| {
-                moment_source_row::<S, 3, 3, 2>(p, &hessian, f, i, row)
-            }),
-            Some(f) => load_laplacian_rows::<S>(p, r, lap, rhs, |i, row| {
+            Some(f) if p.model == ContactModel::Bmcsl => {
+                load_laplacian_rows::<S>(p, r, in_place, lap, rhs, |i, row| {
+                    moment_source_row::<S, 3, 3, 2>(p, &hessian, f, i, row)
+                })
+            }
+            Some(f) => load_laplacian_rows::<S>(p, r, in_place, lap, rhs, |i, row| {
                 moment_source_row::<S, 2, 1, 2>(p, &hessian, f, i, row)
             }),
-            None => load_laplacian_rows::<S>(p, r, lap, rhs, |i, row| reduced_source_row::<S>(p, &self.dmu, i, row)),
+            None => load_laplacian_rows::<S>(p, r, in_place, lap, rhs, |i, row| {
+                reduced_source_row::<S>(p, &self.dmu, i, row)
+            }),
         }
-        if m == 1 {
-            // s = 2: the 1 × 1 system by one division (routing it through `Lu` costs ≈ 110
-            // instructions per state in dispatch and call frames).
-            // A zero pivot makes every quotient non-finite (x/0 = ±∞, 0/0 = NaN), so the check of
-            // the results covers it; an infinite one would give finite zeros, hence its own check.
-            let pivot = lap[0];
-            for x in rhs.iter_mut() {
-                *x /= pivot;
+        if in_place {
+            let a = &mut self.a[..s * s];
+            match m {
+                1 => {
+                    // s = 2: the 1 × 1 system by one reciprocal (routing it through `Lu` costs
+                    // ≈ 110 instructions per state in dispatch and call frames), on the row of the
+                    // other species o, with the verdict of `Lu::factor`: pivot·(1/pivot) finite
+                    // (the pivot finite and invertible); the solution is checked with the
+                    // outputs, as after `Lu::substitute`.
+                    let pivot = lap[0];
+                    let inv = 1.0 / pivot;
+                    let q = pivot * inv;
+                    #[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
+                    if q - q != 0.0 {
+                        return Err(Error::Singular { system: SYSTEM });
+                    }
+                    let o = 1 - r;
+                    for x in &mut a[o * s..(o + 1) * s] {
+                        *x *= inv;
+                    }
+                }
+                _ => {
+                    // s = 3: the 2 × 2 system in registers (`Lu2`: the elimination, verdict and
+                    // substitution of `Lu::factor`/`Lu::substitute` for n = 2, the same bits), on
+                    // the rows of the species of reduced index 0 and 1.
+                    let lap: &[f64; 4] = (&*lap).try_into().expect("2 × 2");
+                    let lu = Lu2::factor(*lap).ok_or(Error::Singular { system: SYSTEM })?;
+                    let species = |ii: usize| if ii == r { s - 1 } else { ii };
+                    let (o0, o1) = (species(0), species(1));
+                    for j in 0..s {
+                        let [x0, x1] = lu.solve([a[o0 * s + j], a[o1 * s + j]]);
+                        (a[o0 * s + j], a[o1 * s + j]) = (x0, x1);
+                    }
+                }
             }
-            if !(pivot.is_finite() && crate::linalg::all_finite(rhs)) {
-                return Err(Error::Singular { system: SYSTEM });
-            }
-        } else {
-            self.lu.factor_reduced::<S>(SYSTEM)?;
-            self.lu.substitute_reduced::<S>(&mut self.rhs);
+            a[r * s..(r + 1) * s].fill(0.0);
+            return Ok(());
         }
+        self.lu.factor_reduced::<S>(SYSTEM)?;
+        self.lu.substitute_reduced::<S>(&mut self.rhs);
         let rhs = &self.rhs.as_slice()[..m * s];
         let a = &mut self.a[..s * s];
         a[r * s..(r + 1) * s].fill(0.0);
@@ -426,12 +458,14 @@ impl Nonuniform {
 /// The rows of the reduced Laplacian system of [`Nonuniform::solve_laplacian`]: for each equation
 /// i ≠ r, at the reduced index ii(i) = i except that the last species s − 1 takes the index of r,
 /// the matrix row (diagonal Σ_{l≠i} W_il, off-diagonal −W_il at ii(l) for l ≠ i, r;
-/// W_il = n_l σ_il^d χ_il) and the source row `source(i, ·)` = R̃_ij over j. The loops run over the
+/// W_il = n_l σ_il^d χ_il) and the source row `source(i, ·)` = R̃_ij over j, at row ii(i) of `rhs`
+/// ((s−1) × s), or at row i when `full_layout` (s × s, row r untouched). The loops run over the
 /// species i and l (compile-time bounds and indices when s is; only ii(s − 1) = r is not).
 #[inline(always)]
 fn load_laplacian_rows<const S: usize>(
     p: &Pairs,
     r: usize,
+    full_layout: bool,
     lap: &mut [f64],
     rhs: &mut [f64],
     mut source: impl FnMut(usize, &mut [f64]),
@@ -439,14 +473,15 @@ fn load_laplacian_rows<const S: usize>(
     let s = sized::<S>(p.s);
     let m = s - 1;
     let (n, sigma_d, chi) = (&p.n[..s], &p.sigma_d[..s * s], &p.chi[..s * s]);
-    let (lap, rhs) = (&mut lap[..m * m], &mut rhs[..m * s]);
+    let (lap, rhs) = (&mut lap[..m * m], &mut rhs[..if full_layout { s * s } else { m * s }]);
     let reduced = |i: usize| if i == s - 1 { r } else { i };
     for i in 0..s {
         if i == r {
             continue;
         }
         let ii = reduced(i);
-        source(i, &mut rhs[ii * s..(ii + 1) * s]);
+        let k = if full_layout { i } else { ii };
+        source(i, &mut rhs[k * s..(k + 1) * s]);
         let (sd_i, chi_i, row) =
             (&sigma_d[i * s..(i + 1) * s], &chi[i * s..(i + 1) * s], &mut lap[ii * m..(ii + 1) * m]);
         let mut diagonal = 0.0;
@@ -503,10 +538,9 @@ fn source_coefficients<const D: usize>(p: &Pairs, moments: [f64; 4]) -> ([[f64; 
     debug_assert_eq!(p.d.get(), D);
     let d = D;
     let poly = p.model.polynomials(moments);
-    let h = p.model.moment_hessian(moments);
+    let h = p.model.scaled_moment_hessian(moments, 2.0 / p.c.v_d); // (2/V_d)H
     let c = pair_polynomial(d, &poly.chi);
-    let cv = 2.0 / p.c.v_d;
-    let mut q: [[f64; 4]; 4] = std::array::from_fn(|a| std::array::from_fn(|b| cv * h[a][b] - 2.0 * c[a][b]));
+    let mut q: [[f64; 4]; 4] = std::array::from_fn(|a| std::array::from_fn(|b| h[a][b] - 2.0 * c[a][b]));
     for (f, &(w, k)) in poly.dchi_dx.iter().zip(&poly.weight) {
         let cm_a = times::<D>(&pair_polynomial(d, f), &moments);
         for (q_a, cm) in q.iter_mut().zip(cm_a) {
@@ -559,13 +593,14 @@ fn chi_moment_sums(n: &[f64], sd_i: &[f64], f: [&[f64]; 2]) -> (f64, f64) {
 }
 
 /// Row i of R̃_ij (spec §10.2, as [`reduced_source_row`]) for a built-in contact model in d = D
-/// dimensions, from its moment Hessian `h` and the rank-2 form of ∂χ whose weights w_a,j have the
+/// dimensions, from its moment Hessian scaled by 2/V_d, `h` = (2/V_d)H
+/// ([`ContactModel::scaled_moment_hessian`]), and the rank-2 form of ∂χ whose weights w_a,j have the
 /// exponents k_a = (K0, K1), for s = S known at compile time (S = 0: any s). With ∂βμ_i^ex/∂n_j = Σ_b w_b σ_j^b
 /// ([`ContactModel::chemical_potential_coefficients`]) and w_a,j = c_a σ_j^{k_a}, the two sums that
 /// do not involve the pair (i, j) are one polynomial of degree D in σ_j:
 ///
 /// R̃_ij = P_i(σ_j) − 2σ_ij^d χ_ij, P_i(x) = Σ_b v_b x^b, v_b = (2/V_d) w_b − Σ_a b_a c_a δ_{b,k_a},
-/// b_a = Σ_l n_l σ_il^d F_a,il
+/// b_a = Σ_l n_l σ_il^d F_a,il ((2/V_d) w_b = Σ_a σ_i^a ((2/V_d)H)_ab, the factor in the Hessian)
 ///
 /// (Horner; only the s − 1 rows i ≠ r of the Laplacian system are evaluated, no s × s Jacobian).
 #[inline(always)]
@@ -577,12 +612,11 @@ fn moment_source_row<const S: usize, const D: usize, const K0: usize, const K1: 
     row: &mut [f64],
 ) {
     let s = sized::<S>(p.s);
-    let c = 2.0 / p.c.v_d;
     let (n, sigma, row) = (&p.n[..s], &p.diameter[..s], &mut row[..s]);
     let range = i * s..(i + 1) * s;
     let (sd_i, chi_i) = (&p.sigma_d[range.clone()], &p.chi[range.clone()]);
     let (b0, b1) = chi_moment_sums(n, sd_i, [&f.dchi_dx[0][range.clone()], &f.dchi_dx[1][range]]);
-    let mut v = ContactModel::chemical_potential_coefficients::<D>(h, sigma[i]).map(|w| c * w);
+    let mut v = ContactModel::chemical_potential_coefficients::<D>(h, sigma[i]);
     debug_assert_eq!(f.monomial.map(|(_, k)| k), [K0, K1]);
     let [(c0, _), (c1, _)] = f.monomial;
     v[K0] -= b0 * c0;

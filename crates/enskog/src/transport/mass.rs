@@ -5,7 +5,7 @@
 use crate::Error;
 use crate::contact::MomentFactors;
 use crate::hcs::HcsDerivatives;
-use crate::linalg::{Lu, Mat, sized};
+use crate::linalg::{Lu, Lu2, Mat, sized};
 use crate::nonuniform::{Nonuniform, first_max};
 use crate::pair::{Pairs, Thermal};
 
@@ -149,9 +149,9 @@ impl MassFlux {
         c.solve::<S, 1>(lu, operator, -zeta0, &mut self.thermal_diffusion, system)?;
 
         // Mobility, spec §9: Σ_l (ν_il + ½ζ⁽⁰⁾δ_il) D_lj^F = −(ρ_i/m_j)(δ_ij − ρ_j/ρ)
-        // = (ρ_i/ρ) n_j − δ_ij n_i.
+        // = (ρ_i/ρ) n_j − δ_ij n_i, for the rows i ≠ r (row r is replaced by the constraint).
         let df = &mut self.force_mobility.as_mut_slice()[..s * s];
-        for (i, df_i) in df.chunks_exact_mut(s).enumerate() {
+        for (i, df_i) in df.chunks_exact_mut(s).enumerate().filter(|&(i, _)| i != c.r) {
             for (v, &nj) in df_i.iter_mut().zip(n) {
                 *v = x[i] * nj;
             }
@@ -171,6 +171,7 @@ impl MassFlux {
             [w, z],
             self.thermal_diffusion.as_slice(),
             rho,
+            c.r,
             &mut self.mutual_diffusion,
         );
         c.compact_rows::<S>(self.mutual_diffusion.as_mut_slice());
@@ -209,15 +210,30 @@ impl Constraint {
         Self { r, s: sized::<S>(s), reduced: S > 0 }
     }
 
+    /// Whether the reduced systems are solved in registers on the rows of the full layout
+    /// (s ≤ 3, see [`Constraint::solve`]), so that no rows move.
+    #[inline(always)]
+    fn in_place(&self) -> bool {
+        self.reduced && self.s <= 3
+    }
+
+    /// The reduced index ii ↔ species: ii itself, except that the last species s − 1 takes the
+    /// index of the eliminated r.
+    #[inline(always)]
+    fn species(&self, ii: usize) -> usize {
+        if ii == self.r { self.s - 1 } else { ii }
+    }
+
     /// The reduced layout of the right-hand sides has s − 1 rows: row i for each i ≠ r, except
     /// that the last species s − 1 takes the row of the eliminated r (so that going between the
     /// layouts moves one row). This moves right-hand sides written in the full layout (rows
-    /// i = 0…s−1, `C` columns, 0: any; row r is not used) into the reduced layout.
+    /// i = 0…s−1, `C` columns, 0: any; row r is not used) into the reduced layout (s ≥ 4; for
+    /// s ≤ 3 the solve reads the full layout, [`Constraint::in_place`]).
     #[inline(always)]
     fn compact_rows<const C: usize>(&self, x: &mut [f64]) {
         let (r, s) = (self.r, self.s);
         let cols = sized::<C>(x.len() / s);
-        if self.reduced && r != s - 1 {
+        if self.reduced && !self.in_place() && r != s - 1 {
             for j in 0..cols {
                 x[r * cols + j] = x[(s - 1) * cols + j];
             }
@@ -225,11 +241,14 @@ impl Constraint {
     }
 
     /// Solves the constrained system with operator ν + shift·I for the `C` columns (0: any) of `b`,
-    /// whose rows hold B_i (i ≠ r) in the reduced layout, overwriting them with the
-    /// full solution X. `operator` is K of [`load_reduced_operator`] in the reduced form, else ν.
-    /// Reduced: for s = 2 the 1 × 1 system is one division (through `Lu` it would cost the run-time
-    /// dispatch of a 1 × 1 factorisation), for s = 1 the constraint alone gives X = 0; then
-    /// X_r = −Σ_{i≠r} X_i. Full: ν + shift·I with row r replaced by ones (and B_r = 0).
+    /// whose rows hold B_i (i ≠ r) in the reduced layout (s ≥ 4) or in the full layout (s ≤ 3),
+    /// overwriting them with the full solution X. `operator` is K of [`load_reduced_operator`] in
+    /// the reduced form, else ν.
+    /// Reduced: for s = 2 the 1 × 1 system is one multiplication by the reciprocal pivot (through
+    /// `Lu` it would cost the run-time dispatch of a 1 × 1 factorisation), for s = 3 the 2 × 2
+    /// system by [`Lu2`] in registers, both on the rows i ≠ r of `b` where they stand, for s = 1
+    /// the constraint alone gives X = 0; then X_r = −Σ_{i≠r} X_i (summed in the reduced order).
+    /// Full: ν + shift·I with row r replaced by ones (and B_r = 0).
     #[inline(always)]
     fn solve<const S: usize, const C: usize>(
         &self,
@@ -255,15 +274,37 @@ impl Constraint {
                 return Ok(());
             }
             2 => {
+                // The verdict of `Lu::factor`: pivot·(1/pivot) finite (the pivot finite and
+                // invertible); the solution itself is checked with the outputs (`Lu::substitute`).
                 let pivot = operator.as_slice()[0] + shift;
                 let inv = 1.0 / pivot;
-                let y = &mut b.as_mut_slice()[..cols];
-                for x in y.iter_mut() {
-                    *x *= inv;
-                }
-                if pivot == 0.0 || !crate::linalg::all_finite(y) {
+                let q = pivot * inv;
+                #[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
+                if q - q != 0.0 {
                     return Err(Error::Singular { system });
                 }
+                let x = &mut b.as_mut_slice()[..2 * cols];
+                let o = 1 - r;
+                for j in 0..cols {
+                    let v = x[o * cols + j] * inv;
+                    x[o * cols + j] = v;
+                    x[r * cols + j] = -v;
+                }
+                return Ok(());
+            }
+            3 => {
+                // The 2 × 2 reduced systems factorised in registers (`Lu2`: the elimination,
+                // verdict and substitution of `Lu::factor`/`Lu::substitute` for n = 2, the same bits).
+                let k: &[f64; 4] = operator.as_slice()[..4].try_into().expect("2 × 2");
+                let lu = Lu2::factor([k[0] + shift, k[1], k[2], k[3] + shift]).ok_or(Error::Singular { system })?;
+                let (o0, o1) = (self.species(0), self.species(1));
+                let x = &mut b.as_mut_slice()[..3 * cols];
+                for j in 0..cols {
+                    let [x0, x1] = lu.solve([x[o0 * cols + j], x[o1 * cols + j]]);
+                    (x[o0 * cols + j], x[o1 * cols + j]) = (x0, x1);
+                    x[r * cols + j] = -(x0 + x1);
+                }
+                return Ok(());
             }
             _ => {
                 lu.load_shifted_reduced::<S>(operator, shift);
@@ -358,8 +399,13 @@ fn add_combination<const S: usize>(out: &mut [f64], c: &[f64], x: &[f64]) {
 /// μ_il g_il = ε_li σ_il^dχ_il.
 ///
 /// Mass-flux collision matrix, spec §8.1:
-/// ν_ij = (2B/d)[δ_ij Σ_k n_kχ_ikσ_ik^(d−1)μ_ki(1+α_ik)w_ik − n_iχ_ijσ_ij^(d−1)μ_ij(1+α_ij)w_ij]
-/// (column sums vanish: Σ_i ν_ij = 0).
+/// ν_ij = (2B/d)[δ_ij Σ_k n_kχ_ikσ_ik^(d−1)μ_ki(1+α_ik)w_ik − n_iχ_ijσ_ij^(d−1)μ_ij(1+α_ij)w_ij].
+/// Its column sums vanish, Σ_i ν_ij = 0 (χ, σ, α and w are symmetric: the k = i term of the
+/// diagonal sum of column j is the term i of its off-diagonal entries), so for the compile-time
+/// sizes (s ≤ 5; a run-time s keeps the direct form, which vectorises with the row) the diagonal is
+/// evaluated as ν_jj = −Σ_{i≠j} ν_ij = (2B/d) Σ_{i≠j} n_iχ_ijσ_ij^(d−1)μ_ij(1+α_ij)w_ij, a sum of
+/// non-negative terms (the direct form cancels its k = j term against the off-diagonal formula at
+/// i = j).
 ///
 /// Partial pressures p_i = n_iT_i + 𝓑₂ Σ_j n_in_jχ_ijσ_ij^d μ_ij(1+α_ij) T_j = n_iT_i + Σ_j (C_ij/d) T_j
 /// (Σ_i p_i = p; spec §8.2).
@@ -392,6 +438,14 @@ fn pair_pass<const S: usize>(
     let b2 = p.c.b2;
     dp.fill(0.0);
     let mut q = [0.0; 2];
+    // ½n_l once per species for the compile-time sizes, so that ½A_il/d = (A_il/(d n_l))·(½n_l)
+    // is one product per pair (the same bits as ½·(A_il/(d n_l))·n_l: the factor ½ is exact).
+    let mut half_n = [0.0; COMPILE_TIME_SIZES];
+    if S > 0 {
+        for (h, &nl) in half_n.iter_mut().zip(n) {
+            *h = 0.5 * nl;
+        }
+    }
     for i in 0..s {
         let (chi_i, eps_i) = (row(chi, i, s), row(eps, i, s));
         let (sd_i, sdm1_i, w_i) = (row(sigma_d, i, s), row(sigma_dm1, i, s), row(w, i, s));
@@ -405,9 +459,14 @@ fn pair_pass<const S: usize>(
         for l in 0..s {
             let (nl, tl) = (n[l], t_i[l]);
             let (e_il, e_li) = (eps_i[l], eps[l * s + i]);
-            let gv = chi_i[l] * sdm1_i[l] * w_i[l];
-            diag += nl * e_il * gv;
-            nu_i[l] = -cni * e_li * gv;
+            if S == 0 {
+                // The direct diagonal for a run-time s (see below).
+                let gv = chi_i[l] * sdm1_i[l] * w_i[l];
+                diag += nl * e_il * gv;
+                nu_i[l] = -cni * e_li * gv;
+            } else if l != i {
+                nu_i[l] = -cni * e_li * (chi_i[l] * sdm1_i[l] * w_i[l]);
+            }
             let es = e_il * sd_i[l];
             let g_li = es * chi_i[l];
             let g_il = e_li * sd_i[l] * chi_i[l];
@@ -415,7 +474,7 @@ fn pair_pass<const S: usize>(
             let v = bg * tl;
             let a_over_n = b2 * u + v;
             src_i[l] = a_over_n;
-            ha_i[l] = 0.5 * a_over_n * nl;
+            ha_i[l] = a_over_n * if S > 0 { half_n[l] } else { 0.5 * nl };
             c_i[l] = bg * nl;
             pc += v * nl;
             hi += g_li * nl;
@@ -428,7 +487,14 @@ fn pair_pass<const S: usize>(
                 q1 += k * f1_i[l];
             }
         }
-        nu_i[i] += c_nu * diag;
+        // The diagonal: from the column sums below for the compile-time sizes; for a run-time s
+        // the direct form, whose accumulator vectorises with the row (the column sums measured
+        // +0.3k instructions at s = 10).
+        if S == 0 {
+            nu_i[i] += c_nu * diag;
+        } else {
+            nu_i[i] = 0.0;
+        }
         pi[i] = niti + pc;
         c_i[i] += ni;
         src_i[i] += ti;
@@ -437,6 +503,12 @@ fn pair_pass<const S: usize>(
         // T_i h_i (the δ_aj term) and n_i h_i ∂T_i/∂n_j, over the contiguous row i of ∂T/∂n.
         dp[i] += ti * hi;
         axpy::<S>(dp, ni * hi, row(dt, i, s));
+    }
+    // ν_jj = −Σ_{i≠j} ν_ij (the column sums of ν vanish; every −ν_ij ≥ 0), over the whole column
+    // with the zero left on the diagonal (a filtered sum measured +0.1k at s = 5).
+    for j in (0..s).filter(|_| S > 0) {
+        let diagonal = (0..s).fold(0.0, |d, i| d - nu[i * s + j]);
+        nu[j * s + j] = diagonal;
     }
     q
 }
@@ -494,7 +566,9 @@ fn pressure_derivatives<const S: usize>(
 /// + C_il ∂T_l/∂n_j)/d.
 ///
 /// On entry `out` holds the local part δ_ijT_i + A_ij/(d n_j) (from [`pair_pass`]); n_i ∂T_i/∂n_j
-/// enters the product with ∂T/∂n through the diagonal of `tab.c`.
+/// enters the product with ∂T/∂n through the diagonal of `tab.c`. Only the rows i ≠ r are
+/// evaluated (r: the species whose equation the constraint replaces, [`Constraint`]; row r keeps
+/// what it holds, which no solve reads).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn diffusion_rhs<const S: usize>(
@@ -506,6 +580,7 @@ fn diffusion_rhs<const S: usize>(
     tab_j: [&mut [f64]; 2],
     thermal_diffusion: &[f64],
     rho: f64,
+    r: usize,
     out: &mut Mat,
 ) {
     let s = sized::<S>(p.s);
@@ -523,7 +598,8 @@ fn diffusion_rhs<const S: usize>(
         w[j] = rho / m[j];
         z[j] = rho * w[j] * dzeta0[j];
     }
-    for i in 0..s {
+    // Row r is skipped: its equation is replaced by the constraint, so no solve reads it.
+    for i in (0..s).filter(|&i| i != r) {
         let out_i = row_mut(out, i, s);
         // Σ_l (C_il/d + δ_il n_i) ∂T_l/∂n_j over contiguous rows of ∂T/∂n.
         add_combination::<S>(out_i, row(c_il, i, s), dt);
