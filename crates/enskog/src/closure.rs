@@ -129,9 +129,10 @@ impl Workspace {
         crate::with_size!(self.pairs.s, S => self.compute_from_pairs_sized::<S>(options, warm_start))
     }
 
-    /// [`Workspace::compute_from_pairs`] for s = S known at compile time (S = 0: any s): the size
-    /// dispatch of η + ζ_U done here, once with the caller's (the other modules dispatch on s in
-    /// their entry points). Always inlined: a few calls, whose frame would cost more than its body.
+    /// [`Workspace::compute_from_pairs`] for s = S known at compile time (S = 0: any s): every module
+    /// is called through its `_sized::<S>` entry point, so that the caller's size dispatch (one per
+    /// state, or per batch) is the only one. Always inlined: a few calls, whose frame would cost more
+    /// than its body.
     #[inline(always)]
     fn compute_from_pairs_sized<const S: usize>(
         &mut self,
@@ -139,18 +140,18 @@ impl Workspace {
         warm_start: Option<&[f64]>,
     ) -> Result<(), Error> {
         let (p, th) = (&self.pairs, &mut self.thermal);
-        self.hcs.solve(p, th, options, warm_start)?;
+        self.hcs.solve_sized::<S>(p, th, options, warm_start)?;
         let th = &self.thermal;
         let zeta0 = self.hcs.hcs.zeta0;
         self.shear.update_with_cooling_sized::<S>(&mut self.zeta_u, p, th, zeta0)?;
         self.bulk_viscosity = self.shear.bulk;
-        self.derivatives.update(p, th, zeta0)?;
-        self.nonuniform.update(p)?;
-        self.mass.update(p, th, zeta0, &self.derivatives, &self.nonuniform)?;
+        self.derivatives.update_sized::<S>(p, th, zeta0)?;
+        self.nonuniform.update_sized::<S>(p)?;
+        self.mass.update_sized::<S>(p, th, zeta0, &self.derivatives, &self.nonuniform)?;
         // p = Σ_i p_i (spec §8.2), the partial pressures the mass flux has just evaluated; the same
         // value as transport::momentum::pressure up to rounding.
         self.pressure = self.mass.partial_pressure[..crate::linalg::sized::<S>(p.s)].iter().sum();
-        self.heat.update(p, th, zeta0, &self.mass, &self.derivatives, &self.nonuniform)
+        self.heat.update_sized::<S>(p, th, zeta0, &self.mass, &self.derivatives, &self.nonuniform)
     }
 
     /// Guards against a silent NaN/∞ in any output: one branch-free pass over every output, and only

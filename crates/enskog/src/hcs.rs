@@ -898,7 +898,11 @@ impl HcsSolver {
         crate::with_size!(p.s, S => self.solve_sized::<S>(p, th, opts, warm_start))
     }
 
-    fn solve_sized<const S: usize>(
+    /// [`HcsSolver::solve`] for s = S known at compile time (S = 0: any s).
+    /// Called directly by `Workspace::compute_from_pairs_sized` (one size dispatch per state); never
+    /// inlined, so that each size has one copy.
+    #[inline(never)]
+    pub(crate) fn solve_sized<const S: usize>(
         &mut self,
         p: &Pairs,
         th: &mut Thermal,
@@ -1312,7 +1316,11 @@ impl HcsDerivatives {
         crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0))
     }
 
-    fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
+    /// [`HcsDerivatives::update`] for s = S known at compile time (S = 0: any s).
+    /// Called directly by `Workspace::compute_from_pairs_sized` (one size dispatch per state); never
+    /// inlined, so that each size has one copy.
+    #[inline(never)]
+    pub(crate) fn update_sized<const S: usize>(&mut self, p: &Pairs, th: &Thermal, zeta0: f64) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         // r < s (the reference species of the solver); the bound stated so that its rows are known in range.
         let r = th.reference.min(s - 1);

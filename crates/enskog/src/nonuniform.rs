@@ -115,7 +115,10 @@ impl Nonuniform {
     }
 
     /// [`Nonuniform::update`] for s = S known at compile time (S = 0: any s).
-    fn update_sized<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
+    /// Called directly by `Workspace::compute_from_pairs_sized` (one size dispatch per state); never
+    /// inlined, so that each size has one copy.
+    #[inline(never)]
+    pub(crate) fn update_sized<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         if s >= LOW_RANK_FROM {
             self.solve_low_rank::<S>(p)?;

@@ -167,10 +167,11 @@ impl HeatFlux {
         crate::with_size!(p.s, S => self.update_sized::<S>(p, th, zeta0, mass, der, nonuniform))
     }
 
-    /// [`HeatFlux::update`] for s = S known at compile time (S = 0: any s), inlined into its dispatch
-    /// (one frame per call; measured cheaper than one frame per size).
-    #[inline(always)]
-    fn update_sized<const S: usize>(
+    /// [`HeatFlux::update`] for s = S known at compile time (S = 0: any s).
+    /// Called directly by `Workspace::compute_from_pairs_sized` (one size dispatch per state); never
+    /// inlined, so that each size has one copy.
+    #[inline(never)]
+    pub(crate) fn update_sized<const S: usize>(
         &mut self,
         p: &Pairs,
         th: &Thermal,

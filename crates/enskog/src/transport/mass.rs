@@ -93,7 +93,10 @@ impl MassFlux {
     }
 
     /// [`MassFlux::update`] for s = S known at compile time (S = 0: any s).
-    fn update_sized<const S: usize>(
+    /// Called directly by `Workspace::compute_from_pairs_sized` (one size dispatch per state); never
+    /// inlined, so that each size has one copy.
+    #[inline(never)]
+    pub(crate) fn update_sized<const S: usize>(
         &mut self,
         p: &Pairs,
         th: &Thermal,
