@@ -303,6 +303,50 @@ impl Lu2 {
     }
 }
 
+/// Solves the N × N system A x = b held in registers (N small and known at compile time; used for
+/// N = 3 with one right-hand side), or None if singular: the elimination of [`eliminate`] (partial
+/// pivoting, multipliers l_ik = a_ik·(1/u_kk), trailing updates), the verdict of
+/// [`factors_regular`] and the substitutions of [`forward_row`] and [`backward_row`], with every
+/// index a compile-time constant. The pivot row of step k is brought to row k by compare-and-swap
+/// against the rows below it in order (row i replaces row k when |a_ik| exceeds the current
+/// |a_kk|), which selects the first row of largest |a_ik|, as [`eliminate`]; the other rows may end
+/// in another order, which changes no row's arithmetic.
+#[allow(clippy::eq_op, clippy::needless_range_loop)] // q − q is NaN exactly when q is not finite.
+#[inline(always)]
+fn solve_in_registers<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
+    let mut inv = [0.0; N];
+    for k in 0..N {
+        for i in k + 1..N {
+            if a[i][k].abs() > a[k][k].abs() {
+                a.swap(i, k);
+                b.swap(i, k);
+            }
+        }
+        inv[k] = 1.0 / a[k][k];
+        for i in k + 1..N {
+            let l = a[i][k] * inv[k];
+            for j in k + 1..N {
+                a[i][j] -= l * a[k][j];
+            }
+            b[i] -= l * b[k];
+        }
+    }
+    let mut q = 0.0;
+    for k in 0..N {
+        q += a[k][k] * inv[k];
+    }
+    if q - q != 0.0 {
+        return None;
+    }
+    for i in (0..N).rev() {
+        for k in i + 1..N {
+            b[i] -= a[i][k] * b[k];
+        }
+        b[i] *= inv[i];
+    }
+    Some(b)
+}
+
 /// `$body` for `$k` = 0, 1, …, N − 1 with each `$k` a literal (N ≤ 12, a compile-time size), so that
 /// the loops inside `$body` have compile-time trip counts.
 macro_rules! unrolled {
@@ -522,8 +566,10 @@ impl Lu {
 
     /// [`Lu::factor`], then [`Lu::substitute`] into `b`, for a system solved once (its factors not
     /// needed afterwards): same verdict and same bits. For n = 2 with one right-hand side the
-    /// factors of [`Lu2`] stay in registers (nothing stored, nothing loaded back) and the matrix held
-    /// is left unfactorised.
+    /// factors of [`Lu2`] stay in registers (nothing stored, nothing loaded back), for n = 3 the
+    /// whole solve ([`solve_in_registers`]: the same arithmetic; the order of the rows after the
+    /// pivot may differ, which matters only for a later exact tie of pivot candidates); the matrix
+    /// held is then left unfactorised.
     #[inline(always)]
     pub fn factor_substitute<const N: usize>(&mut self, b: &mut Mat, system: &'static str) -> Result<(), Error> {
         if N == 2 && b.cols == 1 {
@@ -531,6 +577,13 @@ impl Lu {
             let f = Lu2::factor(a).ok_or(Error::Singular { system })?;
             let x: &mut [f64; 2] = (&mut b.data[..2]).try_into().expect("2 × 1");
             *x = f.solve(*x);
+            return Ok(());
+        }
+        if N == 3 && b.cols == 1 {
+            let d = &self.a.data[..9];
+            let a = [[d[0], d[1], d[2]], [d[3], d[4], d[5]], [d[6], d[7], d[8]]];
+            let x: &mut [f64; 3] = (&mut b.data[..3]).try_into().expect("3 × 1");
+            *x = solve_in_registers(a, *x).ok_or(Error::Singular { system })?;
             return Ok(());
         }
         self.factor::<N>(system)?;
@@ -729,6 +782,39 @@ mod tests {
         let mut lu = Lu::new(n);
         lu.matrix().clone_from(&ok);
         assert!(lu.factor::<4>("x").is_ok());
+    }
+
+    /// The 3 × 3 register solve of `factor_substitute` gives the bits of `factor` + `substitute` (the
+    /// stored factors) and the same verdicts, with pivoting at both steps, ties, and singular or
+    /// non-finite matrices.
+    #[test]
+    fn register_solve_matches_stored_factors() {
+        let rows: [[f64; 9]; 7] = [
+            [0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 4.0, 0.5, 2.0],
+            [1e-3, 2.0, 1.0, 3.0, 1e-9, 7.0, -4.0, 0.5, 2.0],
+            [2.0, 1.0, 1.0, -2.0, 3.0, 1.0, 2.0, 3.0, 5.0],
+            [1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 1.0, 0.0, 1.0],
+            [0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0],
+            [1.0, 2.0, 3.0, 4.0, f64::NAN, 6.0, 7.0, 8.0, 10.0],
+            [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, f64::INFINITY],
+        ];
+        let rhs = [1.0, -2.5, 0.75];
+        for data in rows {
+            let a = Mat { rows: 3, cols: 3, data: data.to_vec() };
+            let mut stored = Lu::new(3);
+            stored.matrix().clone_from(&a);
+            let mut x_stored = Mat { rows: 3, cols: 1, data: rhs.to_vec() };
+            let verdict = stored.factor::<3>("x").map(|()| stored.substitute::<3>(&mut x_stored));
+            let mut registers = Lu::new(3);
+            registers.matrix().clone_from(&a);
+            let mut x = Mat { rows: 3, cols: 1, data: rhs.to_vec() };
+            let result = registers.factor_substitute::<3>(&mut x, "x");
+            assert_eq!(result.is_ok(), verdict.is_ok(), "{data:?}");
+            if result.is_ok() {
+                let bits = |m: &Mat| m.data.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&x), bits(&x_stored), "{data:?}");
+            }
+        }
     }
 
     #[test]
