@@ -1022,11 +1022,13 @@ impl HcsSolver {
     /// next step (the last step times the ratio of the last two residuals) is below [`SETTLED_STEP`];
     /// otherwise one polishing step with the last factorisation, kept only if it reduces the residual.
     /// Every evaluation includes the Jacobian, so that on a converged exit `rates.jac` is at the
-    /// returned iterate (re-evaluated there if the last trial point was rejected), for the solution's
+    /// returned iterate (re-evaluated there after a rejected trial point), for the solution's
     /// Newton matrix ([`Thermal::newton`], see [`HcsSolver::normalise`]). With the quadratic model of
     /// the last full Newton step (res_new ≈ c res², c = `contraction`), the Jacobian is not factorised
     /// where one chord step (with the current factorisation, res ≈ c res_trial res) is predicted to
     /// converge — that step is then taken, and if it fails a fresh Newton step follows.
+    /// The decisions for the next iteration (stop, reuse of the factorisation) are taken where a
+    /// trial point is accepted, so that the loop carries one flag besides `polish`.
     /// Returns (converged, iterations, residual).
     fn newton_general<const S: usize>(&mut self, p: &Pairs, r: usize, opts: &SolverOptions) -> (bool, usize, f64) {
         let s = sized::<S>(p.s);
@@ -1043,76 +1045,76 @@ impl HcsSolver {
             *g = g_out[rotated(s, r, a)];
         }
         let mut factors = NewtonFactors { lu2: Lu2::default(), lu, rhs };
-        // Whether `rates.jac` is at `g` (false only after a rejected trial point).
-        let mut jac_at_g = true;
         let result = 'solve: {
             let (mut merit, mut res) = rates.eval::<S, true>(s, g);
+            if res <= tol && res <= 1e-15 {
+                break 'solve (true, 0, res);
+            }
             // c of the last full Newton step (NaN: unknown).
             let mut contraction = f64::NAN;
-            let (mut polish, mut settled, mut factored, mut chord) = (false, false, false, false);
+            // `reuse`: the next step is a polishing or chord step with the last factorisation (see
+            // `direction`); `polish`: a step was taken from an iterate within tolerance.
+            let (mut polish, mut reuse) = (false, false);
             let mut it = 0;
             while it < opts.max_iterations {
                 let converged = res <= tol;
-                if converged && (res <= 1e-15 || polish || settled) {
-                    break 'solve (true, it, res);
-                }
-                // The polishing and chord steps reuse the last factorisation (see `direction`).
-                let reuse = factored && (converged || chord);
-                if !reuse && !jac_at_g {
-                    rates.eval::<S, true>(s, g);
-                    jac_at_g = true;
-                }
                 if !direction::<S>(&rates, &mut factors, step, !reuse) {
                     break 'solve (converged, it, res);
                 }
-                factored = true;
                 it += 1;
                 // max_k |δ_k| (δ_0 = 0; the step is finite, see `direction`, so `larger` is `f64::max`).
                 let big = step[1..].iter().fold(0.0f64, |m, x| larger(x.abs(), m));
                 let mut lambda = if big > 2.0 { 2.0 / big } else { 1.0 };
                 let tries = if reuse { 1 } else { 40 };
-                let mut accepted = false;
+                let mut accepted = None;
                 for _ in 0..tries {
                     // u_k + λ δ_k (δ_r = 0: g_r is unchanged, as e^0 = 1 exactly)
                     trial[0] = g[0];
                     for k in 1..s {
                         trial[k] = g[k] * exp_step::<false>(lambda * step[k]);
                     }
-                    let c_res = contraction * res;
-                    let next_chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
                     // Every trial point with its Jacobian: the one at the returned iterate is the
                     // solution's Newton matrix ([`Thermal::newton`]).
                     let (m_new, r_new) = rates.eval::<S, true>(s, trial);
-                    jac_at_g = false;
                     let armijo = m_new <= (1.0 - 1e-4 * lambda) * merit;
                     if armijo || (converged && m_new < merit) {
-                        std::mem::swap(&mut g, &mut trial);
-                        if !reuse && lambda == 1.0 {
-                            contraction = r_new / (res * res);
-                        }
-                        settled = big * r_new <= SETTLED_STEP * res;
-                        (merit, res, jac_at_g, chord) = (m_new, r_new, true, next_chord);
-                        accepted = true;
+                        accepted = Some((m_new, r_new));
                         break;
                     }
                     lambda *= 0.5;
                 }
-                if !accepted {
+                let Some((m_new, r_new)) = accepted else {
                     if reuse && !converged {
-                        // The chord step failed: a fresh Newton step from the same iterate.
-                        chord = false;
+                        // The chord step failed: a fresh Newton step from the same iterate, with
+                        // the Jacobian there.
+                        rates.eval::<S, true>(s, g);
+                        reuse = false;
                         continue;
                     }
+                    if converged {
+                        // The Jacobian at the returned iterate.
+                        rates.eval::<S, true>(s, g);
+                    }
                     break 'solve (converged, it - 1, res);
+                };
+                std::mem::swap(&mut g, &mut trial);
+                let c_res = contraction * res;
+                let chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
+                if !reuse && lambda == 1.0 {
+                    contraction = r_new / (res * res);
                 }
+                // Predicted next step |δ| r_new/res (linear model).
+                let settled = big * r_new <= SETTLED_STEP * res;
                 polish |= converged;
+                (merit, res) = (m_new, r_new);
+                let converged = res <= tol;
+                if converged && (res <= 1e-15 || polish || settled) {
+                    break 'solve (true, it, res);
+                }
+                reuse = converged || chord;
             }
             (res <= tol, opts.max_iterations, res)
         };
-        if result.0 && !jac_at_g {
-            // The last trial point was rejected: the Jacobian at the returned iterate.
-            rates.eval::<S, true>(s, g);
-        }
         for (a, g) in g.iter().enumerate() {
             g_out[rotated(s, r, a)] = *g;
         }
