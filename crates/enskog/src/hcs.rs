@@ -1044,6 +1044,8 @@ impl HcsSolver {
         for (a, g) in g.iter_mut().enumerate() {
             *g = g_out[rotated(s, r, a)];
         }
+        // g_0 = g_r is never changed (δ_r = 0, and e^0 = 1 exactly): the trial point shares it.
+        trial[0] = g[0];
         let mut factors = NewtonFactors { lu2: Lu2::default(), lu, rhs };
         let result = 'solve: {
             let (mut merit, mut res) = rates.eval::<S, true>(s, g);
@@ -1068,8 +1070,7 @@ impl HcsSolver {
                 let tries = if reuse { 1 } else { 40 };
                 let mut accepted = None;
                 for _ in 0..tries {
-                    // u_k + λ δ_k (δ_r = 0: g_r is unchanged, as e^0 = 1 exactly)
-                    trial[0] = g[0];
+                    // u_k + λ δ_k (k ≠ r; trial_0 = g_0, set once above)
                     for k in 1..s {
                         trial[k] = g[k] * exp_step::<false>(lambda * step[k]);
                     }
