@@ -1099,9 +1099,11 @@ impl HcsSolver {
                     break 'solve (converged, it - 1, res);
                 };
                 std::mem::swap(&mut g, &mut trial);
-                let c_res = contraction * res;
-                let chord = !reuse && lambda == 1.0 && c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
+                // After a full Newton step: the chord prediction with the previous c, then c anew.
+                let mut chord = false;
                 if !reuse && lambda == 1.0 {
+                    let c_res = contraction * res;
+                    chord = c_res <= 1.0 && c_res * c_res * res <= 1e-3 * tol;
                     contraction = r_new / (res * res);
                 }
                 // Predicted next step |δ| r_new/res (linear model).
