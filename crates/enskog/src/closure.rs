@@ -145,7 +145,7 @@ impl Workspace {
         self.shear.update_with_cooling_sized::<S>(&mut self.zeta_u, p, th, zeta0)?;
         self.bulk_viscosity = self.shear.bulk;
         self.derivatives.update(p, th, zeta0)?;
-        self.nonuniform.update(p)?;
+        self.nonuniform.update_with_reference(p, th.reference)?;
         self.mass.update(p, th, zeta0, &self.derivatives, &self.nonuniform)?;
         // p = Σ_i p_i (spec §8.2), the partial pressures the mass flux has just evaluated; the same
         // value as transport::momentum::pressure up to rounding.

@@ -111,16 +111,24 @@ impl Nonuniform {
     /// Solves the Laplacian system of spec §10.2 for every j at once, then holds G_ilj: factored
     /// for the built-in contact models, as a table otherwise (see [`Nonuniform`]).
     pub fn update(&mut self, p: &Pairs) -> Result<(), Error> {
-        crate::with_size!(p.s, S => self.update_sized::<S>(p))
+        let r = first_max(&p.n[..p.s]); // `Pairs::most_abundant` over the s entries
+        self.update_with_reference(p, r)
+    }
+
+    /// [`Nonuniform::update`] with the most abundant species r (`Pairs::most_abundant`, the rule
+    /// of the HCS reference `Thermal::reference`) given by the caller, who has it already.
+    pub fn update_with_reference(&mut self, p: &Pairs, r: usize) -> Result<(), Error> {
+        debug_assert_eq!(r, first_max(&p.n[..p.s]));
+        crate::with_size!(p.s, S => self.update_sized::<S>(p, r))
     }
 
     /// [`Nonuniform::update`] for s = S known at compile time (S = 0: any s).
-    fn update_sized<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
+    fn update_sized<const S: usize>(&mut self, p: &Pairs, r: usize) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         if s >= LOW_RANK_FROM {
             self.solve_low_rank::<S>(p)?;
         } else if s > 1 {
-            self.solve_laplacian::<S>(p)?;
+            self.solve_laplacian::<S>(p, r)?;
         } else {
             self.a.fill(0.0);
         }
@@ -275,7 +283,7 @@ impl Nonuniform {
     /// factorisation (for s = 2 a division: the MFIX binary formula). Only the s − 1 source rows
     /// i ≠ r are evaluated: for the built-in contact models straight from the moment Hessian
     /// ([`moment_source_row`]), otherwise from the s × s Jacobian ∂βμ_i^ex/∂n_j.
-    fn solve_laplacian<const S: usize>(&mut self, p: &Pairs) -> Result<(), Error> {
+    fn solve_laplacian<const S: usize>(&mut self, p: &Pairs, r: usize) -> Result<(), Error> {
         let s = sized::<S>(p.s);
         let m = s - 1;
         let factors = p.contact.moment_factors();
@@ -287,7 +295,6 @@ impl Nonuniform {
                 [[0.0; 4]; 4]
             }
         };
-        let r = first_max(&p.n[..s]); // `Pairs::most_abundant` over the s entries
         // s ≤ 3 (compile-time): the source rows go straight to the rows i ≠ r of `a` and are
         // solved there in registers; otherwise in the reduced layout of `rhs`, then copied.
         let in_place = S > 0 && S <= 3;
@@ -724,7 +731,7 @@ mod tests {
                             }
                         }
                         let mut nu = Nonuniform::new(s);
-                        nu.solve_laplacian::<0>(&p).unwrap();
+                        nu.solve_laplacian::<0>(&p, first_max(&p.n[..s])).unwrap();
                         let reference = differences(&nu);
                         nu.solve_low_rank::<0>(&p).unwrap();
                         nu.potentials_from_u::<0>(&p);

@@ -26,7 +26,7 @@ pub struct MassFlux {
     pub dp: Vec<f64>,
     /// Per-pair tables of one state (see [`PairTables`]).
     tables: PairTables,
-    /// K_il = ν_il − ν_ir of the reduced constrained systems, (s−1) × (s−1) (see
+    /// K_il = ν_il − ν_ir of the reduced constrained systems for s = 4, 5, (s−1) × (s−1) (see
     /// [`load_reduced_operator`]), and the factorisation buffers of the reduced and the s × s
     /// constrained systems.
     reduced_nu: Mat,
@@ -134,7 +134,10 @@ impl MassFlux {
         let x = &*x;
         let p_i = &self.partial_pressure[..s];
         let pressure: f64 = p_i.iter().sum();
-        if c.reduced {
+        // K of the reduced systems: for s ≤ 3 in registers (shared by the three shifts), else in
+        // the `reduced_nu` buffer.
+        let k = if c.in_place() { c.small_operator(&self.nu) } else { [0.0; 4] };
+        if c.reduced && !c.in_place() {
             load_reduced_operator::<S>(&mut self.reduced_nu, &self.nu, c.r);
         }
         let (lu, operator) = (&mut self.lu, if c.reduced { &self.reduced_nu } else { &self.nu });
@@ -146,7 +149,7 @@ impl MassFlux {
         }
         c.compact_rows::<1>(b_t);
         let system = "thermal diffusion (D_i^T)";
-        c.solve::<S, 1>(lu, operator, -zeta0, &mut self.thermal_diffusion, system)?;
+        c.solve::<S, 1>(lu, &k, operator, -zeta0, &mut self.thermal_diffusion, system)?;
 
         // Mobility, spec §9: Σ_l (ν_il + ½ζ⁽⁰⁾δ_il) D_lj^F = −(ρ_i/m_j)(δ_ij − ρ_j/ρ)
         // = (ρ_i/ρ) n_j − δ_ij n_i, for the rows i ≠ r (row r is replaced by the constraint).
@@ -158,7 +161,7 @@ impl MassFlux {
             df_i[i] -= n[i];
         }
         c.compact_rows::<S>(df);
-        c.solve::<S, S>(lu, operator, 0.5 * zeta0, &mut self.force_mobility, "mobility (D_ij^F)")?;
+        c.solve::<S, S>(lu, &k, operator, 0.5 * zeta0, &mut self.force_mobility, "mobility (D_ij^F)")?;
 
         // Ordinary diffusion, spec §10.1, with X_lj = m_l D_lj:
         // Σ_l (ν_il − ½ζ⁽⁰⁾δ_il) X_lj = (ρ²/m_j) ∂ζ⁽⁰⁾/∂n_j D_i^T − (ρ/(d m_j)) M̃_ij, Σ_l X_lj = 0.
@@ -176,7 +179,7 @@ impl MassFlux {
         );
         c.compact_rows::<S>(self.mutual_diffusion.as_mut_slice());
         let system = "ordinary diffusion (D_ij)";
-        c.solve::<S, S>(lu, operator, -0.5 * zeta0, &mut self.mutual_diffusion, system)?;
+        c.solve::<S, S>(lu, &k, operator, -0.5 * zeta0, &mut self.mutual_diffusion, system)?;
         let x = &mut self.mutual_diffusion.as_mut_slice()[..s * s];
         for (x_l, &ml) in x.chunks_exact_mut(s).zip(m) {
             for v in x_l {
@@ -240,10 +243,30 @@ impl Constraint {
         }
     }
 
+    /// K of [`load_reduced_operator`] for s ≤ 3 ([`Constraint::in_place`]), row-major
+    /// (s−1) × (s−1) in the first entries: K_ab = ν_{o_a o_b} − ν_{o_a r} with o_a the species of
+    /// reduced index a ([`Constraint::species`]), straight from ν (no buffer, no index mapping per
+    /// entry).
+    #[inline(always)]
+    fn small_operator(&self, nu: &Mat) -> [f64; 4] {
+        let (r, s) = (self.r, self.s);
+        let m = s - 1;
+        let nu = &nu.as_slice()[..s * s];
+        let mut k = [0.0; 4];
+        for a in 0..m.min(2) {
+            let nu_a = row(nu, self.species(a), s);
+            for b in 0..m.min(2) {
+                k[a * m + b] = nu_a[self.species(b)] - nu_a[r];
+            }
+        }
+        k
+    }
+
     /// Solves the constrained system with operator ν + shift·I for the `C` columns (0: any) of `b`,
     /// whose rows hold B_i (i ≠ r) in the reduced layout (s ≥ 4) or in the full layout (s ≤ 3),
-    /// overwriting them with the full solution X. `operator` is K of [`load_reduced_operator`] in
-    /// the reduced form, else ν.
+    /// overwriting them with the full solution X. In the reduced form K of
+    /// [`load_reduced_operator`] is `k` for s ≤ 3 ([`Constraint::small_operator`]), else
+    /// `operator`; in the full form `operator` is ν.
     /// Reduced: for s = 2 the 1 × 1 system is one multiplication by the reciprocal pivot (through
     /// `Lu` it would cost the run-time dispatch of a 1 × 1 factorisation), for s = 3 the 2 × 2
     /// system by [`Lu2`] in registers, both on the rows i ≠ r of `b` where they stand, for s = 1
@@ -253,6 +276,7 @@ impl Constraint {
     fn solve<const S: usize, const C: usize>(
         &self,
         lu: &mut Lu,
+        k: &[f64; 4],
         operator: &Mat,
         shift: f64,
         b: &mut Mat,
@@ -276,7 +300,7 @@ impl Constraint {
             2 => {
                 // The verdict of `Lu::factor`: pivot·(1/pivot) finite (the pivot finite and
                 // invertible); the solution itself is checked with the outputs (`Lu::substitute`).
-                let pivot = operator.as_slice()[0] + shift;
+                let pivot = k[0] + shift;
                 let inv = 1.0 / pivot;
                 let q = pivot * inv;
                 #[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
@@ -295,7 +319,6 @@ impl Constraint {
             3 => {
                 // The 2 × 2 reduced systems factorised in registers (`Lu2`: the elimination,
                 // verdict and substitution of `Lu::factor`/`Lu::substitute` for n = 2, the same bits).
-                let k: &[f64; 4] = operator.as_slice()[..4].try_into().expect("2 × 2");
                 let lu = Lu2::factor([k[0] + shift, k[1], k[2], k[3] + shift]).ok_or(Error::Singular { system })?;
                 let (o0, o1) = (self.species(0), self.species(1));
                 let x = &mut b.as_mut_slice()[..3 * cols];
