@@ -470,11 +470,19 @@ impl ContactModel {
     /// dimensions. Both free energies are sums of products of moments M_a M_b (and M_a) with
     /// functions of φ, with every pair a + b ≥ d and a, b ≤ d (BMCSL: ξ₀, ξ₁ξ₂, ξ₂³ against ξ₃;
     /// Jenkins–Mancini: M₀, M₁² against M₂), so H_ab = 0 for a + b < d and for a or b > d
-    /// ([`ContactValue::moment_hessian`]); those terms are skipped (w_b = 0 for b > d).
+    /// ([`ContactValue::moment_hessian`]); those terms are skipped (w_b = 0 for b > d). Each w_b
+    /// is evaluated by a scalar Horner scheme in x over its support a = d − b…d,
+    /// w_b = x^(d−b) (H_(d−b)b + x (H_(d−b+1)b + … + x H_db)), then the power x^(d−b).
     #[inline(always)]
     pub(crate) fn chemical_potential_coefficients<const D: usize>(h: &[[f64; 4]; 4], x: f64) -> [f64; 4] {
         let p = [1.0, x, x * x, x * x * x];
-        std::array::from_fn(|b| if b > D { 0.0 } else { (D - b..=D).map(|a| p[a] * h[a][b]).sum() })
+        std::array::from_fn(|b| {
+            if b > D {
+                return 0.0;
+            }
+            let horner = (D - b..D).rev().fold(h[D][b], |acc, a| acc * x + h[a][b]);
+            if b == D { horner } else { horner * p[D - b] }
+        })
     }
 
     /// χ_ij, ∂χ_ij/∂X_a and w_a(σ_l) = ∂X_a/∂n_l of the built-in models as polynomials in

@@ -756,7 +756,9 @@ mod tests {
     /// The factored gradient sums (s ≥ 4: with the table a_i^(j) below `POLYNOMIAL_FROM`, as cubics
     /// in σ_j from it) and the tabulated ones of the s ≤ 3 route equal the sums over the G table of
     /// the general route (∂χ/∂n by dual numbers), for both models, s = 1…8, dilute and dense
-    /// states and a species of zero density.
+    /// states and a species of zero density. The sources R̃_ij of both routes lose ~ε/φ to their
+    /// cancellation as φ → 0 (see the test above), hence the tolerance (at φ = 1e-3 the
+    /// largest deviation is 1.05e-12 of the scale).
     #[test]
     fn factored_gradient_sums_match_the_table() {
         for d in [Dimension::Two, Dimension::Three] {
@@ -788,7 +790,7 @@ mod tests {
                             .fold(0.0, f64::max);
                         for (x, y) in a.iter().zip(&b) {
                             assert!(
-                                (x - y).abs() <= 1e-12 * scale,
+                                (x - y).abs() <= (1e-12 + 1e-15 / phi) * scale,
                                 "d={} s={s} φ={phi} i={i}: {x} vs {y} (scale {scale})",
                                 d.get()
                             );
