@@ -911,6 +911,13 @@ const fn y_in_zero_sum_form<const S: usize>() -> bool {
     S > 0
 }
 
+/// Whether [`table_sums`] starts the column sums Σ_i x_ij from row 0 (copied) rather than from zero
+/// for s = S species: for s = 3 (measured s=3 −11; for every s it cost s=2 +3, s=5 +19).
+#[inline(always)]
+const fn colsum_from_row_0<const S: usize>() -> bool {
+    S == 3
+}
+
 /// The sums over the finished tables that the λ system and λ^c need ([`HeatFlux::pair_terms`]),
 /// kept out of the pair passes (whose loops they would burden with running sums): the collision
 /// sum of r^λ, (1/(dT)) Σ_j K_ij[KST] T_j = T Σ_j kst_ij T_j, added to `rhs` before the kinetic term
@@ -936,7 +943,12 @@ fn table_sums<const S: usize>(
     let (kst, ty) = (&mut tb.kst[..s * s], &mut tb.transfer_y[..s * s]);
     let (tx, ct) = (&tb.transfer_x[..s * s], &tb.c_temperature[..s * s]);
     let omega = &mut tb.omega_drive[..s * s];
-    x_colsum.fill(0.0);
+    // Σ_i x_ij: for s = 3 row 0 assigned (0 + x = x), the others added ([`colsum_from_row_0`]).
+    if colsum_from_row_0::<S>() {
+        x_colsum.copy_from_slice(&tx[..s]);
+    } else {
+        x_colsum.fill(0.0);
+    }
     let (mut lambda_y, mut lambda_t) = (0.0, 0.0);
     for i in 0..s {
         let r = i * s..(i + 1) * s;
@@ -954,7 +966,9 @@ fn table_sums<const S: usize>(
                 }
                 drive += omega_i[j] * y_lambda[j];
             }
-            x_colsum[j] += tx_i[j];
+            if i > 0 || !colsum_from_row_0::<S>() {
+                x_colsum[j] += tx_i[j];
+            }
             if !y_zs || j + 1 < s {
                 if y_zs {
                     ty_i[j] -= ty_last;
