@@ -696,7 +696,9 @@ impl<const S: usize> ShiftedInverse<S> {
                 adj[i][j] = cofactor(&a, j, i);
             }
         }
-        let mut det = 0.0;
+        // Sums start from −0: (−0) + x = x for every x, so the first add folds away (from +0 it
+        // cannot: (+0) + (−0) = +0); the sums are those from +0 but for the sign of an exact zero.
+        let mut det = -0.0;
         for j in 0..S {
             det += a[0][j] * adj[j][0];
         }
@@ -717,7 +719,7 @@ impl<const S: usize> ShiftedInverse<S> {
                 b_j[k] = b[k * m + j];
             }
             for i in 0..S {
-                let mut x = 0.0;
+                let mut x = -0.0;
                 for k in 0..S {
                     x += self.adj[i][k] * b_j[k];
                 }
@@ -787,7 +789,7 @@ fn sonine_operators(
         let (g_diag_f, g_off_f) = (c_gamma3 * s_i[i], c_gamma3 * n[i] * t_i[i]);
         let w_diag_f = c_omega * s_i[i] * drive;
         let w_off_f = w_diag_f * n[i];
-        let (mut g_diag, mut a) = (0.0, 0.0);
+        let (mut g_diag, mut a) = (-0.0, -0.0);
         for j in 0..s {
             let ij = i * s + j;
             let (e, t) = (eps[ij], tt[ij]);
@@ -949,7 +951,7 @@ fn table_sums<const S: usize>(
     } else {
         x_colsum.fill(0.0);
     }
-    let (mut lambda_y, mut lambda_t) = (0.0, 0.0);
+    let (mut lambda_y, mut lambda_t) = (-0.0, -0.0);
     for i in 0..s {
         let r = i * s..(i + 1) * s;
         let (kst_i, tx_i, ty_i, ct_i) = (&mut kst[r.clone()], &tx[r.clone()], &mut ty[r.clone()], &ct[r.clone()]);
@@ -957,7 +959,7 @@ fn table_sums<const S: usize>(
         // The zero-sum forms ([`PairTerms`]): column s − 1 subtracted from the others, then left out.
         let (y_zs, omega_zs) = (y_in_zero_sum_form::<S>(), omega_in_zero_sum_form::<S>());
         let (ty_last, omega_last) = (ty_i[s - 1], omega_i[s - 1]);
-        let (mut coll, mut drive) = (0.0, 0.0);
+        let (mut coll, mut drive) = (-0.0, -0.0);
         for j in 0..s {
             coll += kst_i[j] * t_i[j];
             if !omega_zs || j + 1 < s {
