@@ -377,7 +377,9 @@ impl HeatFlux {
             add_products_shared_right::<S>(s, (kst, ct, n_dt), rq, dc);
             add_product_pairs::<S, 1>(s, [(omega, df, y, omega_zero_sum)], rl, rq);
         } else {
-            rl.fill(0.0);
+            // Products into outputs cleared to −0, the first add of each entry exact ((−0) + x = x)
+            // and dropped where the compiler sees the cleared value (as the sums of ShiftedInverse).
+            rl.fill(-0.0);
             add_products::<S, 1>(s, [(omega, df, omega_zero_sum)], rl);
             add_products::<S, 2>(s, [(kst, n_dt, false), (omega, y, omega_zero_sum)], rq);
         }
@@ -395,7 +397,7 @@ impl HeatFlux {
         if s % 2 == 1 {
             add_product_pairs::<S, 2>(s, [(tx, &*lk, &*dk, false), (ty, df, y, y_zero_sum)], lc, dc);
         } else {
-            lc.fill(0.0);
+            lc.fill(-0.0);
             add_products::<S, 2>(s, [(tx, &*lk, false), (ty, df, y_zero_sum)], lc);
             add_products::<S, 3>(s, [(tx, &*dk, false), (ty, y, y_zero_sum), (ct, n_dt, false)], dc);
         }
@@ -550,7 +552,7 @@ fn add_product_pairs<const S: usize, const K: usize>(
         11 => product_pairs_sized::<11, K>(terms, out0, out1),
         // Even s: the products one by one (with their row pairing).
         _ => {
-            out0[..s * s].fill(0.0);
+            out0[..s * s].fill(-0.0);
             add_products::<S, K>(s, terms.map(|t| (t.0, t.1, t.3)), out0);
             add_products::<S, K>(s, terms.map(|t| (t.0, t.2, t.3)), out1);
         }
@@ -568,7 +570,7 @@ fn product_pairs_sized<const N: usize, const K: usize>(terms: [TermPair; K], out
     let used: [usize; K] = terms.map(|t| term_rows::<N>(t.3));
     for i in 0..N {
         let (r0, r1) = (&mut out0[i * N..][..N], &mut out1[i * N..][..N]);
-        let mut acc = [[0.0; N]; 2];
+        let mut acc = [[-0.0; N]; 2];
         acc[1].copy_from_slice(r1);
         for l in 0..N {
             for k in 0..K {
@@ -949,7 +951,7 @@ fn table_sums<const S: usize>(
     if colsum_from_row_0::<S>() {
         x_colsum.copy_from_slice(&tx[..s]);
     } else {
-        x_colsum.fill(0.0);
+        x_colsum.fill(-0.0);
     }
     let (mut lambda_y, mut lambda_t) = (-0.0, -0.0);
     for i in 0..s {
