@@ -378,7 +378,9 @@ impl HeatFlux {
             add_products_shared_right::<S>(s, (kst, ct, n_dt), rq, dc);
             add_product_pairs::<S, 1>(s, [(omega, df, y, omega_zero_sum)], rl, rq);
         } else {
-            rl.fill(0.0);
+            // Products into outputs cleared to −0, the first add of each entry exact ((−0) + x = x)
+            // and dropped where the compiler sees the cleared value (as the sums of ShiftedInverse).
+            rl.fill(-0.0);
             add_products::<S, 1>(s, [(omega, df, omega_zero_sum)], rl);
             add_products::<S, 2>(s, [(kst, n_dt, false), (omega, y, omega_zero_sum)], rq);
         }
@@ -396,7 +398,7 @@ impl HeatFlux {
         if s % 2 == 1 {
             add_product_pairs::<S, 2>(s, [(tx, &*lk, &*dk, false), (ty, df, y, y_zero_sum)], lc, dc);
         } else {
-            lc.fill(0.0);
+            lc.fill(-0.0);
             add_products::<S, 2>(s, [(tx, &*lk, false), (ty, df, y_zero_sum)], lc);
             add_products::<S, 3>(s, [(tx, &*dk, false), (ty, y, y_zero_sum), (ct, n_dt, false)], dc);
         }
@@ -551,7 +553,7 @@ fn add_product_pairs<const S: usize, const K: usize>(
         11 => product_pairs_sized::<11, K>(terms, out0, out1),
         // Even s: the products one by one (with their row pairing).
         _ => {
-            out0[..s * s].fill(0.0);
+            out0[..s * s].fill(-0.0);
             add_products::<S, K>(s, terms.map(|t| (t.0, t.1, t.3)), out0);
             add_products::<S, K>(s, terms.map(|t| (t.0, t.2, t.3)), out1);
         }
@@ -569,7 +571,7 @@ fn product_pairs_sized<const N: usize, const K: usize>(terms: [TermPair; K], out
     let used: [usize; K] = terms.map(|t| term_rows::<N>(t.3));
     for i in 0..N {
         let (r0, r1) = (&mut out0[i * N..][..N], &mut out1[i * N..][..N]);
-        let mut acc = [[0.0; N]; 2];
+        let mut acc = [[-0.0; N]; 2];
         acc[1].copy_from_slice(r1);
         for l in 0..N {
             for k in 0..K {
@@ -697,7 +699,9 @@ impl<const S: usize> ShiftedInverse<S> {
                 adj[i][j] = cofactor(&a, j, i);
             }
         }
-        let mut det = 0.0;
+        // Sums start from −0: (−0) + x = x for every x, so the first add folds away (from +0 it
+        // cannot: (+0) + (−0) = +0); the sums are those from +0 but for the sign of an exact zero.
+        let mut det = -0.0;
         for j in 0..S {
             det += a[0][j] * adj[j][0];
         }
@@ -718,7 +722,7 @@ impl<const S: usize> ShiftedInverse<S> {
                 b_j[k] = b[k * m + j];
             }
             for i in 0..S {
-                let mut x = 0.0;
+                let mut x = -0.0;
                 for k in 0..S {
                     x += self.adj[i][k] * b_j[k];
                 }
@@ -788,7 +792,7 @@ fn sonine_operators(
         let (g_diag_f, g_off_f) = (c_gamma3 * s_i[i], c_gamma3 * n[i] * t_i[i]);
         let w_diag_f = c_omega * s_i[i] * drive;
         let w_off_f = w_diag_f * n[i];
-        let (mut g_diag, mut a) = (0.0, 0.0);
+        let (mut g_diag, mut a) = (-0.0, -0.0);
         for j in 0..s {
             let ij = i * s + j;
             let (e, t) = (eps[ij], tt[ij]);
@@ -912,6 +916,13 @@ const fn y_in_zero_sum_form<const S: usize>() -> bool {
     S > 0
 }
 
+/// Whether [`table_sums`] starts the column sums Σ_i x_ij from row 0 (copied) rather than from zero
+/// for s = S species: for s = 3 (measured s=3 −11; for every s it cost s=2 +3, s=5 +19).
+#[inline(always)]
+const fn colsum_from_row_0<const S: usize>() -> bool {
+    S == 3
+}
+
 /// The sums over the finished tables that the λ system and λ^c need ([`HeatFlux::pair_terms`]),
 /// kept out of the pair passes (whose loops they would burden with running sums): the collision
 /// sum of r^λ, (1/(dT)) Σ_j K_ij[KST] T_j = T Σ_j kst_ij T_j, added to `rhs` before the kinetic term
@@ -937,8 +948,13 @@ fn table_sums<const S: usize>(
     let (kst, ty) = (&mut tb.kst[..s * s], &mut tb.transfer_y[..s * s]);
     let (tx, ct) = (&tb.transfer_x[..s * s], &tb.c_temperature[..s * s]);
     let omega = &mut tb.omega_drive[..s * s];
-    x_colsum.fill(0.0);
-    let (mut lambda_y, mut lambda_t) = (0.0, 0.0);
+    // Σ_i x_ij: for s = 3 row 0 assigned (0 + x = x), the others added ([`colsum_from_row_0`]).
+    if colsum_from_row_0::<S>() {
+        x_colsum.copy_from_slice(&tx[..s]);
+    } else {
+        x_colsum.fill(-0.0);
+    }
+    let (mut lambda_y, mut lambda_t) = (-0.0, -0.0);
     for i in 0..s {
         let r = i * s..(i + 1) * s;
         let (kst_i, tx_i, ty_i, ct_i) = (&mut kst[r.clone()], &tx[r.clone()], &mut ty[r.clone()], &ct[r.clone()]);
@@ -946,7 +962,7 @@ fn table_sums<const S: usize>(
         // The zero-sum forms ([`PairTerms`]): column s − 1 subtracted from the others, then left out.
         let (y_zs, omega_zs) = (y_in_zero_sum_form::<S>(), omega_in_zero_sum_form::<S>());
         let (ty_last, omega_last) = (ty_i[s - 1], omega_i[s - 1]);
-        let (mut coll, mut drive) = (0.0, 0.0);
+        let (mut coll, mut drive) = (-0.0, -0.0);
         for j in 0..s {
             coll += kst_i[j] * t_i[j];
             if !omega_zs || j + 1 < s {
@@ -955,7 +971,9 @@ fn table_sums<const S: usize>(
                 }
                 drive += omega_i[j] * y_lambda[j];
             }
-            x_colsum[j] += tx_i[j];
+            if i > 0 || !colsum_from_row_0::<S>() {
+                x_colsum[j] += tx_i[j];
+            }
             if !y_zs || j + 1 < s {
                 if y_zs {
                     ty_i[j] -= ty_last;
