@@ -259,7 +259,7 @@ fn pairwise<D: Copy>(sigma: &[f64], chi: &mut [D], f: impl Fn(f64) -> D) {
 #[inline(always)]
 pub(crate) fn moments_sized<const S: usize>(sigma: &[f64], n: &[f64]) -> [f64; 4] {
     let s = sized::<S>(n.len());
-    let mut m = [0.0; 4];
+    let mut m = [-0.0; 4]; // sums from −0 (the first addition folds away)
     for (&n_l, &s_l) in n[..s].iter().zip(&sigma[..s]) {
         let t = n_l * s_l;
         let t2 = t * s_l;

@@ -364,7 +364,7 @@ fn cooling_rate_sized<const S: usize>(p: &Pairs, th: &Thermal) -> f64 {
     let pair = |ij: usize, ji: usize, j: usize| {
         (1.0 - alpha[ij] * alpha[ij]) * mu[ji] * sigma_dm1[ij] * n[j] * (w[ij] * w[ij] * w[ij])
     };
-    let mut sum = 0.0;
+    let mut sum = -0.0; // a sum from −0 (the first addition folds away)
     for i in 0..s {
         let ii = i * s + i;
         let mut row = pair(ii, ii, i) * chi[ii];
@@ -444,9 +444,10 @@ impl CoolingTables {
         let (delta, rest) = self.buf[..2 * s + s * s].split_at_mut(s);
         let (rsum, q) = rest.split_at_mut(s);
         let (f0, f1) = if FACT { (&f0[..s * s], &f1[..s * s]) } else { (f0, f1) };
-        rsum.fill(0.0);
-        delta.fill(0.0);
-        let mut h = [0.0; 2];
+        // Sums from −0, the exact identity of IEEE addition (the first addition folds away).
+        rsum.fill(-0.0);
+        delta.fill(-0.0);
+        let mut h = [-0.0; 2];
         for i in 0..s {
             let (ni, mi) = (n[i], m[i]);
             for j in i..s {
@@ -478,7 +479,7 @@ impl CoolingTables {
             }
         }
         self.h = h;
-        let mut sum = 0.0;
+        let mut sum = -0.0;
         for i in 0..s {
             rsum[i] /= m[i];
             sum += n[i] * delta[i];
@@ -1544,7 +1545,7 @@ fn solution_tables<const S: usize, const FACT: bool>(
         let (w_i, t_i, e_i, sd_i, chi_i) =
             (&w[range.clone()], &t[range.clone()], &eps[range.clone()], &sigma_dm1[range.clone()], &chi[range.clone()]);
         let z_i = &mut z[range];
-        let (mut v0, mut v1) = (0.0, 0.0);
+        let (mut v0, mut v1) = (-0.0, -0.0);
         for j in 0..s {
             let e = e_i[j];
             // c0 w with c0 = (2B/d) σ^(d−1) ε.
@@ -1582,7 +1583,7 @@ fn density_jacobians<const S: usize>(p: &Pairs, z: &[f64], q: &[f64], nz: &mut [
         }
         for k in 0..s {
             let dchi = &p.contact.dchi_row(k, i)[..s];
-            let (mut via_chi, mut tk) = (0.0, 0.0);
+            let (mut via_chi, mut tk) = (-0.0, -0.0);
             for j in 0..s {
                 via_chi += nz[j] * dchi[j];
                 tk += q_i[j] * dchi[j];

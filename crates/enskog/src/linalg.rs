@@ -226,7 +226,7 @@ impl IndexMut<(usize, usize)> for Mat {
 #[allow(clippy::eq_op)] // x − x is the point: it is NaN exactly when x is not finite.
 #[inline(always)]
 pub(crate) fn all_finite_short(values: &[f64]) -> bool {
-    values.iter().fold(0.0, |acc, &x| acc + (x - x)) == 0.0
+    values.iter().fold(-0.0, |acc, &x| acc + (x - x)) == 0.0
 }
 
 /// Whether every value is finite, first by the plain sum Σ x: a NaN operand makes an IEEE sum NaN
@@ -331,7 +331,7 @@ fn solve_in_registers<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> 
             b[i] -= l * b[k];
         }
     }
-    let mut q = 0.0;
+    let mut q = -0.0;
     for k in 0..N {
         q += a[k][k] * inv[k];
     }
@@ -407,7 +407,7 @@ fn eliminate(a: &mut [f64], piv: &mut [Pivot], n: usize, k: usize) {
 #[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
 #[inline(always)]
 fn factors_regular(a: &[f64], piv: &[Pivot], n: usize) -> bool {
-    let mut q = 0.0;
+    let mut q = -0.0;
     for k in 0..n {
         q += a[k * (n + 1)] * piv[k].inv;
     }

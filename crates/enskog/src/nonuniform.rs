@@ -262,7 +262,7 @@ impl Nonuniform {
         let (u0, rest) = u.split_at(s);
         let (u1, rest) = rest.split_at(s);
         let (u2, u3) = rest.split_at(s);
-        let mut e = [0.0; 4];
+        let mut e = [-0.0; 4]; // sums from −0 (the first addition folds away)
         for l in 0..s {
             let c = c_i[l];
             e[0] += c * u0[l];
@@ -494,7 +494,7 @@ fn load_laplacian_rows<const S: usize>(
         source(i, &mut rhs[k * s..(k + 1) * s]);
         let (sd_i, chi_i, row) =
             (&sigma_d[i * s..(i + 1) * s], &chi[i * s..(i + 1) * s], &mut lap[ii * m..(ii + 1) * m]);
-        let mut diagonal = 0.0;
+        let mut diagonal = -0.0; // a sum from −0 (the first addition folds away)
         for l in 0..s {
             if l != i {
                 let w = n[l] * sd_i[l] * chi_i[l];
@@ -593,7 +593,7 @@ fn reduced_source_row<const S: usize>(p: &Pairs, dmu: &[f64], i: usize, row: &mu
 #[inline(always)]
 fn chi_moment_sums(n: &[f64], sd_i: &[f64], f: [&[f64]; 2]) -> (f64, f64) {
     let (f0, f1) = (&f[0][..n.len()], &f[1][..n.len()]);
-    let (mut b0, mut b1) = (0.0, 0.0);
+    let (mut b0, mut b1) = (-0.0, -0.0); // sums from −0 (the first addition folds away)
     for l in 0..n.len() {
         let k = n[l] * sd_i[l];
         b0 += k * f0[l];

@@ -346,8 +346,9 @@ fn row_sums<const S: usize>(
 ) -> (f64, f64) {
     let s = sized::<S>(p.s);
     let (m, n, t_i) = (&p.m[..s], &p.n[..s], &th.t_i[..s]);
-    let (mut u0_sum, mut n_total) = (0.0, 0.0);
-    v.fill(0.0);
+    // Sums from −0 (see momentum.rs's `shear_system`).
+    let (mut u0_sum, mut n_total) = (-0.0, -0.0);
+    v.fill(-0.0);
     for i in 0..s {
         let r = i * s..(i + 1) * s;
         psi[i * s + i] += c.c_psi * z1[r.clone()].iter().sum::<f64>() - 1.5 * zeta0;

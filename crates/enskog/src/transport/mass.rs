@@ -462,8 +462,9 @@ fn pair_pass<const S: usize>(
     let f = factors.map(|f| [&f.dchi_dx[0][..ss], &f.dchi_dx[1][..ss]]);
     let c_nu = 2.0 * p.c.b / p.c.d;
     let b2 = p.c.b2;
-    dp.fill(0.0);
-    let mut q = [0.0; 2];
+    // Sums from −0, the exact identity of IEEE addition (the first addition folds away).
+    dp.fill(-0.0);
+    let mut q = [-0.0; 2];
     // ½n_l once per species for the compile-time sizes, so that ½A_il/d = (A_il/(d n_l))·(½n_l)
     // is one product per pair (the same bits as ½·(A_il/(d n_l))·n_l: the factor ½ is exact).
     let mut half_n = [0.0; COMPILE_TIME_SIZES];

@@ -245,8 +245,10 @@ fn shear_system<const S: usize>(
     let tau = &mut tau.as_mut_slice()[..ss];
     let src = &mut r.as_mut_slice()[..s];
     let weights = &mut weights[..s];
-    weights.fill(0.0);
-    let mut kappa = 0.0;
+    // Sums start from −0, the exact identity of IEEE addition ((−0) + x = x), so that the first
+    // addition folds away (from +0 it cannot: (+0) + (−0) = +0); only an all-(−0) sum changes sign.
+    weights.fill(-0.0);
+    let mut kappa = -0.0;
     if flat_pass::<S>() {
         let (n_col, rest) = rows[..6 * ss].split_at_mut(ss);
         let (m_col, rest) = rest.split_at_mut(ss);
