@@ -37,7 +37,7 @@
 
 use crate::error::Error;
 use crate::linalg::{Lu, Lu2, Mat, all_finite_short, sized};
-use crate::pair::{Pairs, Thermal};
+use crate::pair::{Pairs, Thermal, first_max};
 use serde::Serialize;
 use std::fmt;
 
@@ -913,7 +913,8 @@ impl HcsSolver {
         let s = sized::<S>(p.s);
         self.g[..s].fill(1.0);
         let mut report = SolverReport { method: SolverMethod::Exact, iterations: 0, residual: 0.0, converged: true };
-        let r = most_abundant::<S>(p);
+        // The reference species, [`Pairs::most_abundant`] over the s densities cut once.
+        let r = first_max(p.n[..s].iter().copied());
         th.reference = r;
         if s > 1 && !p.is_elastic() {
             if let Some(w) = warm_start.filter(|w| w.len() == s && w.iter().all(|x| x.is_finite() && *x > 0.0)) {
@@ -1246,20 +1247,6 @@ impl HcsSolver {
             newton_matrix::<S>(s, self.rates.jac::<S>(s), 1.0 / norm.sqrt(), &mut th.newton);
         }
     }
-}
-
-/// The reference species r of the HCS equations: [`Pairs::most_abundant`] (the first of largest
-/// n_i) over the s = S densities cut once, so that the comparisons unroll.
-#[inline(always)]
-fn most_abundant<const S: usize>(p: &Pairs) -> usize {
-    let n = &p.n[..sized::<S>(p.s)];
-    let (mut r, mut best) = (0, n[0]);
-    for (i, &x) in n.iter().enumerate().skip(1) {
-        if x > best {
-            (r, best) = (i, x);
-        }
-    }
-    r
 }
 
 /// Solves the HCS of a state (allocating convenience form of [`HcsSolver`]).

@@ -111,7 +111,7 @@ impl Nonuniform {
     /// Solves the Laplacian system of spec §10.2 for every j at once, then holds G_ilj: factored
     /// for the built-in contact models, as a table otherwise (see [`Nonuniform`]).
     pub fn update(&mut self, p: &Pairs) -> Result<(), Error> {
-        let r = first_max(&p.n[..p.s]); // `Pairs::most_abundant` over the s entries
+        let r = p.most_abundant();
         self.update_with_reference(p, r)
     }
 
@@ -126,7 +126,7 @@ impl Nonuniform {
     /// inlined, so that each size has one copy.
     #[inline(never)]
     pub(crate) fn update_sized<const S: usize>(&mut self, p: &Pairs, r: usize) -> Result<(), Error> {
-        debug_assert_eq!(r, first_max(&p.n[..p.s]));
+        debug_assert_eq!(r, p.most_abundant());
         let s = sized::<S>(p.s);
         if s >= LOW_RANK_FROM {
             self.solve_low_rank::<S>(p)?;
@@ -508,20 +508,6 @@ fn load_laplacian_rows<const S: usize>(
     }
 }
 
-/// The index of the first strictly largest of `values` (0 if none is larger than the first): the
-/// rule of `Pairs::most_abundant` and `Pairs::heaviest_component`, over a slice cut to its
-/// compile-time length (so that the loop unrolls).
-#[inline(always)]
-pub(crate) fn first_max(values: &[f64]) -> usize {
-    let mut best = (0, values.first().copied().unwrap_or(0.0));
-    for (i, &v) in values.iter().enumerate().skip(1) {
-        if v > best.1 {
-            best = (i, v);
-        }
-    }
-    best.0
-}
-
 /// Whether C_ab of [`pair_polynomial`] in d dimensions can be non-zero: d ≤ a + b ≤ 2d − 1 and
 /// a, b ≤ d (C_ab = c_k binom(d−k, a−k)/2^(d−k) with k = a + b − d in 0…d−1).
 #[inline(always)]
@@ -734,7 +720,7 @@ mod tests {
                             }
                         }
                         let mut nu = Nonuniform::new(s);
-                        nu.solve_laplacian::<0>(&p, first_max(&p.n[..s])).unwrap();
+                        nu.solve_laplacian::<0>(&p, p.most_abundant()).unwrap();
                         let reference = differences(&nu);
                         nu.solve_low_rank::<0>(&p).unwrap();
                         nu.potentials_from_u::<0>(&p);

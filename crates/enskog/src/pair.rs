@@ -212,9 +212,11 @@ impl Pairs {
     }
 }
 
-/// The index of the first strictly largest value (0 if none is larger than the first).
-#[inline]
-fn first_max(mut values: impl Iterator<Item = f64>) -> usize {
+/// The index of the first strictly largest value (0 if none is larger than the first): the rule of
+/// [`Pairs::most_abundant`] and [`Pairs::heaviest_component`], for every caller that needs it over
+/// a table cut to its compile-time length (always inlined, so that the comparisons unroll).
+#[inline(always)]
+pub(crate) fn first_max(mut values: impl Iterator<Item = f64>) -> usize {
     let mut best = (0, values.next().unwrap_or(0.0));
     for (i, v) in values.enumerate() {
         if v > best.1 {

@@ -6,8 +6,8 @@ use crate::Error;
 use crate::contact::MomentFactors;
 use crate::hcs::HcsDerivatives;
 use crate::linalg::{Lu, Lu2, Mat, sized};
-use crate::nonuniform::{Nonuniform, first_max};
-use crate::pair::{Pairs, Thermal};
+use crate::nonuniform::Nonuniform;
+use crate::pair::{Pairs, Thermal, first_max};
 
 /// The mass-flux coefficients, the operators they share and the working arrays.
 #[derive(Debug, Clone)]
@@ -130,7 +130,7 @@ impl MassFlux {
             *x = mi * ni;
         }
         let rho: f64 = x.iter().sum();
-        let c = Constraint::new::<S>(first_max(x), s);
+        let c = Constraint::new::<S>(first_max(x.iter().copied()), s);
         for x in x.iter_mut() {
             *x /= rho;
         }
