@@ -263,6 +263,17 @@ fn sum8(values: &[f64]) -> f64 {
     acc.iter().sum::<f64>() + tail
 }
 
+/// 1/u for a single pivot u (a 1 × 1 system, or a determinant), or None when u is singular: the
+/// verdict of [`factors_regular`] for one pivot, u·(1/u) finite (u = 0: 0·∞; u non-finite: ∞·0 or
+/// NaN; |u| < 2⁻¹⁰²⁴, whose reciprocal overflows).
+#[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
+#[inline(always)]
+pub(crate) fn reciprocal_pivot(u: f64) -> Option<f64> {
+    let inv = 1.0 / u;
+    let q = u * inv;
+    (q - q == 0.0).then_some(inv)
+}
+
 /// A 2 × 2 LU factorisation held in registers (the s = 3 HCS Newton and derivative systems, and the
 /// elimination behind [`Lu::factor`] for n = 2): pivot on the larger of |a_00|, |a_10|, then
 /// l = a_10/u_00, u_11 = a_11 − l u_01, with the reciprocal pivots 1/u_00, 1/u_11 taken once for every

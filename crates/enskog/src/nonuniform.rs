@@ -11,7 +11,7 @@
 
 use crate::Error;
 use crate::contact::{ContactModel, MomentFactors, moments_sized, pair_polynomial};
-use crate::linalg::{Lu, Lu2, Mat, sized};
+use crate::linalg::{Lu, Lu2, Mat, reciprocal_pivot, sized};
 use crate::pair::Pairs;
 
 /// The name of the I_ijℓ system in `Error::Singular`.
@@ -324,16 +324,9 @@ impl Nonuniform {
                 1 => {
                     // s = 2: the 1 × 1 system by one reciprocal (routing it through `Lu` costs
                     // ≈ 110 instructions per state in dispatch and call frames), on the row of the
-                    // other species o, with the verdict of `Lu::factor`: pivot·(1/pivot) finite
-                    // (the pivot finite and invertible); the solution is checked with the
-                    // outputs, as after `Lu::substitute`.
-                    let pivot = lap[0];
-                    let inv = 1.0 / pivot;
-                    let q = pivot * inv;
-                    #[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
-                    if q - q != 0.0 {
-                        return Err(Error::Singular { system: SYSTEM });
-                    }
+                    // other species o, with the verdict of `Lu::factor` (`reciprocal_pivot`); the
+                    // solution is checked with the outputs, as after `Lu::substitute`.
+                    let inv = reciprocal_pivot(lap[0]).ok_or(Error::Singular { system: SYSTEM })?;
                     let o = 1 - r;
                     for x in &mut a[o * s..(o + 1) * s] {
                         *x *= inv;

@@ -26,7 +26,7 @@
 
 use crate::Error;
 use crate::hcs::HcsDerivatives;
-use crate::linalg::{Lu, Mat, sized};
+use crate::linalg::{Lu, Mat, reciprocal_pivot, sized};
 use crate::nonuniform::Nonuniform;
 use crate::pair::{Pairs, Thermal};
 use crate::transport::mass::MassFlux;
@@ -684,7 +684,6 @@ struct ShiftedInverse<const S: usize> {
 }
 
 impl<const S: usize> ShiftedInverse<S> {
-    #[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
     #[inline(always)]
     fn new(gamma: &[f64], shift: f64, system: &'static str) -> Result<Self, Error> {
         let g = &gamma[..S * S];
@@ -705,9 +704,8 @@ impl<const S: usize> ShiftedInverse<S> {
         for j in 0..S {
             det += a[0][j] * adj[j][0];
         }
-        let inv_det = 1.0 / det;
-        let q = det * inv_det;
-        if q - q == 0.0 { Ok(Self { adj, inv_det }) } else { Err(Error::Singular { system }) }
+        let inv_det = reciprocal_pivot(det).ok_or(Error::Singular { system })?;
+        Ok(Self { adj, inv_det })
     }
 
     /// X = adj(A) B / det A in place of B (S × m row-major; m = M when M > 0, else S), column by

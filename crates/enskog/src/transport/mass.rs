@@ -5,7 +5,7 @@
 use crate::Error;
 use crate::contact::MomentFactors;
 use crate::hcs::HcsDerivatives;
-use crate::linalg::{Lu, Lu2, Mat, sized};
+use crate::linalg::{Lu, Lu2, Mat, reciprocal_pivot, sized};
 use crate::nonuniform::Nonuniform;
 use crate::pair::{Pairs, Thermal, first_max};
 
@@ -301,15 +301,9 @@ impl Constraint {
                 return Ok(());
             }
             2 => {
-                // The verdict of `Lu::factor`: pivot·(1/pivot) finite (the pivot finite and
-                // invertible); the solution itself is checked with the outputs (`Lu::substitute`).
-                let pivot = k[0] + shift;
-                let inv = 1.0 / pivot;
-                let q = pivot * inv;
-                #[allow(clippy::eq_op)] // q − q is NaN exactly when q is not finite.
-                if q - q != 0.0 {
-                    return Err(Error::Singular { system });
-                }
+                // The verdict of `Lu::factor` (`reciprocal_pivot`); the solution itself is checked
+                // with the outputs (`Lu::substitute`).
+                let inv = reciprocal_pivot(k[0] + shift).ok_or(Error::Singular { system })?;
                 let x = &mut b.as_mut_slice()[..2 * cols];
                 let o = 1 - r;
                 for j in 0..cols {
