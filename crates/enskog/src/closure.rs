@@ -216,8 +216,7 @@ impl Workspace {
         out.put(&m.thermal_diffusion.as_slice()[..s]);
         out.put(&m.mutual_diffusion.as_slice()[..s * s]);
         out.put(&m.force_mobility.as_slice()[..s * s]);
-        // λ = Σ_i λ_i^k + λ^c as HeatFlux::conductivity, over the s entries at compile-time length.
-        out.put(&[h.conductivity_partial.as_slice()[..s].iter().sum::<f64>() + h.conductivity_collisional]);
+        out.put(&[h.conductivity_sized::<S>()]);
         out.put_sum(&h.dufour_kinetic.as_slice()[..s * s], &h.dufour_collisional.as_slice()[..s * s]);
         out.put_sum(&h.mobility_kinetic.as_slice()[..s * s], &h.mobility_collisional.as_slice()[..s * s]);
         len

@@ -151,7 +151,15 @@ impl HeatFlux {
 
     /// λ = Σ_i λ_i^k + λ^c.
     pub fn conductivity(&self) -> f64 {
-        self.conductivity_partial.sum() + self.conductivity_collisional
+        self.conductivity_sized::<0>()
+    }
+
+    /// [`HeatFlux::conductivity`] with the sum over the s = S entries at compile-time length (S = 0:
+    /// all of them), for the batch record.
+    #[inline(always)]
+    pub(crate) fn conductivity_sized<const S: usize>(&self) -> f64 {
+        let k = self.conductivity_partial.as_slice();
+        k[..sized::<S>(k.len())].iter().sum::<f64>() + self.conductivity_collisional
     }
 
     /// Heat-flux coefficients, spec §11–§13.
