@@ -136,6 +136,21 @@ pub const fn sized<const S: usize>(s: usize) -> usize {
     if S == 0 { s } else { S }
 }
 
+/// The reduced layout of an s-species system whose equation r is replaced by a constraint (the
+/// mass-flux systems, spec §14.1; the I_ijℓ Laplacian, spec §10.2): the s − 1 reduced indices ii
+/// are the species themselves, except that the last species s − 1 takes the index of r (so that
+/// going between the layouts moves one row). Returns the species at reduced index ii.
+#[inline(always)]
+pub(crate) fn reduced_species(s: usize, r: usize, ii: usize) -> usize {
+    if ii == r { s - 1 } else { ii }
+}
+
+/// The reduced index of species i ≠ r in the layout of [`reduced_species`].
+#[inline(always)]
+pub(crate) fn reduced_index(s: usize, r: usize, i: usize) -> usize {
+    if i == s - 1 { r } else { i }
+}
+
 /// Row-major dense matrix.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mat {

@@ -11,7 +11,7 @@
 
 use crate::Error;
 use crate::contact::{ContactModel, MomentFactors, moments_sized, pair_polynomial};
-use crate::linalg::{Lu, Lu2, Mat, reciprocal_pivot, sized};
+use crate::linalg::{Lu, Lu2, Mat, reciprocal_pivot, reduced_index, reduced_species, sized};
 use crate::pair::Pairs;
 
 /// The name of the I_ijℓ system in `Error::Singular`.
@@ -338,8 +338,7 @@ impl Nonuniform {
                     // the rows of the species of reduced index 0 and 1.
                     let lap: &[f64; 4] = (&*lap).try_into().expect("2 × 2");
                     let lu = Lu2::factor(*lap).ok_or(Error::Singular { system: SYSTEM })?;
-                    let species = |ii: usize| if ii == r { s - 1 } else { ii };
-                    let (o0, o1) = (species(0), species(1));
+                    let (o0, o1) = (reduced_species(s, r, 0), reduced_species(s, r, 1));
                     for j in 0..s {
                         let [x0, x1] = lu.solve([a[o0 * s + j], a[o1 * s + j]]);
                         (a[o0 * s + j], a[o1 * s + j]) = (x0, x1);
@@ -355,7 +354,7 @@ impl Nonuniform {
         let a = &mut self.a[..s * s];
         a[r * s..(r + 1) * s].fill(0.0);
         for (ii, row) in rhs.chunks_exact(s).enumerate() {
-            let i = if ii == r { s - 1 } else { ii };
+            let i = reduced_species(s, r, ii);
             a[i * s..(i + 1) * s].copy_from_slice(row);
         }
         Ok(())
@@ -477,7 +476,7 @@ fn load_laplacian_rows<const S: usize>(
     let m = s - 1;
     let (n, sigma_d, chi) = (&p.n[..s], &p.sigma_d[..s * s], &p.chi[..s * s]);
     let (lap, rhs) = (&mut lap[..m * m], &mut rhs[..if full_layout { s * s } else { m * s }]);
-    let reduced = |i: usize| if i == s - 1 { r } else { i };
+    let reduced = |i: usize| reduced_index(s, r, i);
     for i in 0..s {
         if i == r {
             continue;

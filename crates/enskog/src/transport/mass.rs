@@ -5,7 +5,7 @@
 use crate::Error;
 use crate::contact::MomentFactors;
 use crate::hcs::HcsDerivatives;
-use crate::linalg::{Lu, Lu2, Mat, reciprocal_pivot, sized};
+use crate::linalg::{Lu, Lu2, Mat, reciprocal_pivot, reduced_species, sized};
 use crate::nonuniform::Nonuniform;
 use crate::pair::{Pairs, Thermal, first_max};
 
@@ -223,11 +223,11 @@ impl Constraint {
         self.reduced && self.s <= 3
     }
 
-    /// The reduced index ii ↔ species: ii itself, except that the last species s − 1 takes the
-    /// index of the eliminated r.
+    /// The species at reduced index ii ([`reduced_species`]: ii itself, except that the last species
+    /// s − 1 takes the index of the eliminated r).
     #[inline(always)]
     fn species(&self, ii: usize) -> usize {
-        if ii == self.r { self.s - 1 } else { ii }
+        reduced_species(self.s, self.r, ii)
     }
 
     /// The reduced layout of the right-hand sides has s − 1 rows: row i for each i ≠ r, except
@@ -361,7 +361,7 @@ fn load_reduced_operator<const S: usize>(k: &mut Mat, nu: &Mat, r: usize) {
         return; // s = 1: the constraint alone (see `Constraint::solve`)
     }
     // Reduced index ii ↔ species ii, except that s − 1 takes the index of r.
-    let species = |ii: usize| if ii == r { s - 1 } else { ii };
+    let species = |ii: usize| reduced_species(s, r, ii);
     let (nu, k) = (&nu.as_slice()[..s * s], &mut k.as_mut_slice()[..m * m]);
     for (ii, k_i) in k.chunks_exact_mut(m).enumerate() {
         let nu_i = row(nu, species(ii), s);
